@@ -1,0 +1,1 @@
+"""sct_fast_downward plugin (being built)."""

@@ -1,0 +1,1 @@
+"""sct_search plugin (being built)."""

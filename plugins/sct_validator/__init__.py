@@ -1,0 +1,1 @@
+"""sct_validator plugin (being built)."""

@@ -1,0 +1,85 @@
+"""Contracts of the component kinds that plugins register, besides planners and validators.
+
+Each is a ``typing.Protocol``: a plugin needs no base class, only these attributes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Protocol, Sequence, runtime_checkable
+
+from .model import Domain, Plan, Problem, State, Task
+
+
+@runtime_checkable
+class DomainSource(Protocol):
+    """Produces a planning domain: a built-in one, a file, or one a language model writes."""
+
+    name: str
+
+    def load_domain(self, **options: Any) -> Domain: ...
+
+
+@runtime_checkable
+class ProblemSampler(Protocol):
+    """Draws problems of a domain, e.g. to a target plan-length distribution."""
+
+    name: str
+
+    def sample(self, domain: Domain, n: int, *, seed: int = 0, **options: Any) -> Iterable[Problem]: ...
+
+
+@runtime_checkable
+class CotWriter(Protocol):
+    """Turns a solved problem into chain-of-thought text."""
+
+    name: str
+
+    def write(self, task: Task, plan: Plan, trace: Any = None) -> str: ...
+
+
+@runtime_checkable
+class RewardFunction(Protocol):
+    """A reward with trl's reward-function signature, so it plugs into trl unchanged."""
+
+    __name__: str
+
+    def __call__(self, prompts: Sequence[Any], completions: Sequence[Any], **kwargs: Any) -> list[float]: ...
+
+
+@runtime_checkable
+class LanguageModel(Protocol):
+    """A chat model (any provider through litellm, or a local model directory)."""
+
+    name: str
+
+    def chat(self, messages: list[dict], **options: Any) -> dict: ...
+
+
+@runtime_checkable
+class PerceptionBackend(Protocol):
+    """Reads the symbolic state of a scene (camera + VLM, simulator ground truth, ...)."""
+
+    name: str
+
+    def perceive(self, task: Task, **options: Any) -> State: ...
+
+
+@runtime_checkable
+class RobotBackend(Protocol):
+    """Executes the skills a plan's actions stand for (PyBullet, UR5e, ...)."""
+
+    name: str
+
+    def execute(self, task: Task, plan: Plan, **options: Any) -> "ExecutionReport": ...
+
+
+@dataclass(frozen=True)
+class ExecutionReport:
+    """What a robot backend did with a plan."""
+
+    completed: int  # steps executed successfully
+    total: int
+    ok: bool
+    message: str = ""
+    data: dict = field(default_factory=dict)
