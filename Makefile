@@ -1,0 +1,33 @@
+# Every target sets up its own virtual environment first (.venv, Python 3.11).
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+CORPUS ?= ../shared/corpus/ipc
+export HF_HUB_OFFLINE := 1
+export HF_HUB_DISABLE_TELEMETRY := 1
+export LITELLM_LOCAL_MODEL_COST_MAP := True
+
+.PHONY: setup demo test test-slow bench
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e ".[test,peers]"
+	touch $@
+
+# The main job: parse, ground, solve and validate the IPC conformance corpus.
+demo: setup
+	$(BIN)/sct conformance $(CORPUS) --timeout 10 --out runs/conformance.jsonl
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+test-slow: setup
+	$(BIN)/python -m pytest -q -m slow
+
+bench: setup
+	$(BIN)/python benchmarks/planning.py
+	$(BIN)/python benchmarks/validation.py
+	$(BIN)/python benchmarks/corpus.py

@@ -1,0 +1,148 @@
+"""The planning commands: ``sct plugins``, ``sct solve`` and ``sct validate``."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from sct_sdk.errors import SctError
+from sct_sdk.planners import SearchResult, SolveStatus
+from sct_sdk.validators import ValidationResult
+
+#: ``sct solve`` exit codes by status; errors exit 2 like every bad input.
+SOLVE_EXIT_CODES = {
+    SolveStatus.SOLVED: 0,
+    SolveStatus.UNSOLVABLE: 1,
+    SolveStatus.TIMEOUT: 3,
+    SolveStatus.MEMORY: 3,
+    SolveStatus.ERROR: 2,
+}
+
+
+def _sct():
+    from sct_sdk import default_sct
+
+    return default_sct()
+
+
+def _read_text(path: str) -> str:
+    if path == "-":
+        return sys.stdin.read()
+    try:
+        return Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
+
+
+def _emit_json(data: object) -> None:
+    click.echo(json.dumps(data, indent=2))
+
+
+@click.command("plugins")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
+def plugins_command(as_json: bool) -> None:
+    """List installed plugins with their versions and hooks."""
+    from sct_sdk.plugins import plugin_records
+
+    records = plugin_records(_sct().pm)
+    if as_json:
+        _emit_json([r.to_dict() for r in records])
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="sct plugins")
+    for column in ("name", "version", "distribution", "hooks"):
+        table.add_column(column)
+    for r in records:
+        table.add_row(r.name, r.version or "-", r.distribution or "-", ", ".join(r.hooks))
+    Console().print(table)
+
+
+def solve_result_dict(result: SearchResult) -> dict:
+    """The JSON form of a planner result (``sct solve --json``)."""
+    plan = [str(s) for s in result.plan] if result.plan is not None else None
+    return {
+        "status": result.status.value,
+        "plan": plan,
+        "length": len(plan) if plan is not None else None,
+        "cost": result.cost,
+        "time_s": round(result.time_s, 6),
+        "expanded": result.expanded,
+        "planner": result.planner,
+        "message": result.message,
+    }
+
+
+@click.command("solve")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.option("--planner", default="gbfs", show_default=True, help="Planner name (see `sct plugins`).")
+@click.option("--optimal", is_flag=True, help="Ask for a plan of minimal cost.")
+@click.option("--timeout", "timeout_s", type=float, default=60.0, show_default=True, help="Seconds.")
+@click.option("--memory-limit", "memory_limit_mb", type=int, default=None, help="Megabytes.")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON (status, plan, length, time_s, expanded).")
+def solve_command(domain, problem, planner, optimal, timeout_s, memory_limit_mb, as_json) -> None:
+    """Solve a PDDL problem; print the plan in IPC format.
+
+    Exit status: 0 solved, 1 proven unsolvable, 3 time or memory limit, 2 bad input.
+    """
+    sct = _sct()
+    task = sct.load_task(domain, problem)
+    result = sct.solve(task, planner=planner, optimal=optimal, timeout_s=timeout_s, memory_limit_mb=memory_limit_mb)
+    if as_json:
+        _emit_json(solve_result_dict(result))
+    elif result.solved:
+        for step in result.plan:
+            click.echo(str(step))
+        click.echo(f"; cost = {result.cost:g} ({len(result.plan)} steps, {result.expanded} expanded, {result.time_s:.3f} s)")
+    else:
+        click.echo(f"{result.status.value}: {result.message or 'no plan found'}", err=True)
+    if result.status is SolveStatus.ERROR and not as_json:
+        raise SctError(result.message or f"planner '{planner}' failed")
+    sys.exit(SOLVE_EXIT_CODES[result.status])
+
+
+def describe_validation(result: ValidationResult) -> list[str]:
+    """Human-readable lines for a validation result."""
+    lines = []
+    failure = result.first_failure
+    if failure is not None:
+        lines.append(f"step {failure.index + 1} {failure.action}: {failure.reason}")
+        lines += [f"  unsatisfied: {lit}" for lit in failure.unsatisfied]
+    if result.goal_reached:
+        lines.append("goal reached" if result.valid else "goal reached before the invalid step")
+    else:
+        lines.append("goal not reached; missing: " + " ".join(result.missing_goals))
+    verdict = "success" if result.success else "failure"
+    lines.append(
+        f"{verdict}: {result.executed}/{result.steps} steps valid, cost {result.cost:g}, "
+        f"progress score {result.progress_score:.3f}, goal fraction {result.goal_fraction:.3f}"
+    )
+    return lines
+
+
+@click.command("validate")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.argument("plan", type=click.Path(dir_okay=False, allow_dash=True))
+@click.option("--validator", default="sct", show_default=True, help="Validator name.")
+@click.option("--json", "as_json", is_flag=True, help="Print the verdict as JSON.")
+def validate_command(domain, problem, plan, validator, as_json) -> None:
+    """Validate PLAN (IPC plan file, list format, or text with <FINAL>...</FINAL>; - for stdin).
+
+    Exit status: 0 every step valid and goal reached, 1 otherwise, 2 bad input.
+    """
+    sct = _sct()
+    task = sct.load_task(domain, problem)
+    parsed = sct.parse_plan(_read_text(plan), task)
+    result = sct.validate(task, parsed, validator=validator)
+    if as_json:
+        _emit_json(result.to_dict())
+    else:
+        for line in describe_validation(result):
+            click.echo(line)
+    sys.exit(0 if result.success else 1)

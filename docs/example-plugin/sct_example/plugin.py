@@ -1,0 +1,25 @@
+"""The hook implementations of sct-example: what sct calls when it loads this plugin."""
+
+from __future__ import annotations
+
+from sct_sdk import hookimpl
+
+from .bfs import BreadthFirstPlanner
+from .json_plan import read_json_plan
+
+
+@hookimpl
+def sct_register_planners(register):
+    register(BreadthFirstPlanner())
+
+
+@hookimpl
+def sct_parse_plan(text, task):
+    return read_json_plan(text)
+
+
+@hookimpl
+def sct_register_commands(cli):
+    from .commands import bfs
+
+    cli.add_command(bfs)

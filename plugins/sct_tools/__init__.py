@@ -1,0 +1,1 @@
+"""Built-in agent tools: the planner and the validator as LLM-callable functions."""

@@ -1,0 +1,36 @@
+"""ResultLog: records survive a crash exactly once."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from sct_sdk.resultlog import ResultLog
+
+
+def test_records_are_reloaded_after_restart(tmp_path):
+    path = tmp_path / "log.jsonl"
+    log = ResultLog(path)
+    log.append({"id": "a", "x": 1})
+    log.append({"id": "b", "x": 2})
+    again = ResultLog(path)
+    assert [r["id"] for r in again] == ["a", "b"]
+    assert "a" in again and "c" not in again
+
+
+def test_a_record_cut_short_by_a_crash_is_dropped_and_rewritten(tmp_path):
+    path = tmp_path / "log.jsonl"
+    path.write_text(json.dumps({"id": "a"}) + "\n" + '{"id": "b", "x"')
+    log = ResultLog(path)
+    assert len(log) == 1
+    log.append({"id": "b", "x": 2})
+    lines = path.read_text().splitlines()
+    assert [json.loads(line)["id"] for line in lines] == ["a", "b"]
+
+
+def test_duplicate_ids_are_refused(tmp_path):
+    log = ResultLog(tmp_path / "log.jsonl")
+    log.append({"id": 1})
+    with pytest.raises(ValueError, match="already"):
+        log.append({"id": "1"})
