@@ -19,10 +19,10 @@ def test_solve_tool_returns_a_plan_the_validate_tool_accepts(sct):
 
 
 def test_validate_tool_names_the_failing_step(sct):
-    verdict = sct.tools.get("validate_plan")(domain=DOMAIN, problem=PROBLEM, plan="(pick-up a)")
+    verdict = sct.tools.get("validate_plan")(domain=DOMAIN, problem=PROBLEM, plan="(pick-up b)")
     assert verdict["success"] is False
     assert verdict["first_failure"]["index"] == 0
-    assert verdict["first_failure"]["unsatisfied"] == ["(clear a)"]
+    assert verdict["first_failure"]["unsatisfied"] == ["(clear b)"]
 
 
 def test_tool_schemas_are_valid_openai_functions(sct):
