@@ -1,0 +1,1 @@
+"""sct_cot plugin (being built)."""

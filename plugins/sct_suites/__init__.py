@@ -1,0 +1,1 @@
+"""sct_suites plugin (being built)."""
