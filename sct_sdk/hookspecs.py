@@ -1,7 +1,8 @@
 """Hook specifications: every extension point of sct.
 
-Hooks are called with keyword arguments only.  ``sct_register_*`` hooks receive a
-``register`` callback and call it once per component they provide.  The ``sct_parse_*``
+Hooks are called with keyword arguments only.  ``sct_register_*`` hooks receive the ``Sct``
+instance they fill (ignore it if not needed: a hookimpl may take fewer arguments) and a
+``register`` callback, and call ``register`` once per component they provide.  The ``sct_parse_*``
 and ``sct_write_*`` hooks are ``firstresult``: the first plugin that returns something
 other than ``None`` wins, so a plugin may claim only the inputs it understands.
 Each hook is documented, with an example, in ``docs/hooks.md``.
@@ -42,47 +43,47 @@ def sct_startup(sct: "Sct") -> None:
 
 
 @hookspec
-def sct_register_domain_sources(register: "Callable[[DomainSource], None]") -> None:
+def sct_register_domain_sources(sct: "Sct", register: "Callable[[DomainSource], None]") -> None:
     """Register domain sources (built-in domains, files, LLM domain induction)."""
 
 
 @hookspec
-def sct_register_problem_samplers(register: "Callable[[ProblemSampler], None]") -> None:
+def sct_register_problem_samplers(sct: "Sct", register: "Callable[[ProblemSampler], None]") -> None:
     """Register problem samplers."""
 
 
 @hookspec
-def sct_register_planners(register: "Callable[[Planner], None]") -> None:
+def sct_register_planners(sct: "Sct", register: "Callable[[Planner], None]") -> None:
     """Register planners."""
 
 
 @hookspec
-def sct_register_validators(register: "Callable[[Validator], None]") -> None:
+def sct_register_validators(sct: "Sct", register: "Callable[[Validator], None]") -> None:
     """Register plan validators."""
 
 
 @hookspec
-def sct_register_cot_writers(register: "Callable[[CotWriter], None]") -> None:
+def sct_register_cot_writers(sct: "Sct", register: "Callable[[CotWriter], None]") -> None:
     """Register chain-of-thought writers."""
 
 
 @hookspec
-def sct_register_reward_functions(register: "Callable[[RewardFunction], None]") -> None:
+def sct_register_reward_functions(sct: "Sct", register: "Callable[[RewardFunction], None]") -> None:
     """Register reward functions (trl's reward-function signature)."""
 
 
 @hookspec
-def sct_register_models(register: "Callable[[LanguageModel], None]") -> None:
+def sct_register_models(sct: "Sct", register: "Callable[[LanguageModel], None]") -> None:
     """Register language models or model providers."""
 
 
 @hookspec
-def sct_register_perception_backends(register: "Callable[[PerceptionBackend], None]") -> None:
+def sct_register_perception_backends(sct: "Sct", register: "Callable[[PerceptionBackend], None]") -> None:
     """Register perception backends."""
 
 
 @hookspec
-def sct_register_robot_backends(register: "Callable[[RobotBackend], None]") -> None:
+def sct_register_robot_backends(sct: "Sct", register: "Callable[[RobotBackend], None]") -> None:
     """Register robot (executor) backends."""
 
 

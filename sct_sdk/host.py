@@ -36,7 +36,7 @@ class Sct:
 
     def _collect(self, kind: str, hook: Callable[..., Any], **kwargs: Any) -> Registry:
         registry: Registry = Registry(kind)
-        hook(register=registry.add, **kwargs)
+        hook(sct=self, register=registry.add, **kwargs)
         return registry
 
     # --- registries, each filled once on first use ---------------------------------------
@@ -63,7 +63,9 @@ class Sct:
     @cached_property
     def reward_functions(self) -> Registry:
         registry: Registry = Registry("reward function")
-        self.hook.sct_register_reward_functions(register=lambda f, name=None: registry.add(f, name or f.__name__))
+        self.hook.sct_register_reward_functions(
+            sct=self, register=lambda f, name=None: registry.add(f, name or f.__name__)
+        )
         return registry
 
     @cached_property
@@ -80,7 +82,7 @@ class Sct:
 
     @cached_property
     def tools(self) -> Registry:
-        return self._collect("tool", self.hook.sct_register_tools, sct=self)
+        return self._collect("tool", self.hook.sct_register_tools)
 
     # --- PDDL and plans ---------------------------------------------------------------------
     def parse_domain(self, text: str, filename: str = "<string>") -> Domain:

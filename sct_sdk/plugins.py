@@ -68,8 +68,11 @@ def create_plugin_manager(
                 continue  # the same name installed twice: the first one wins
             try:
                 module = ep.load()
-            except Exception as exc:  # a broken third-party plugin must not take sct down
-                raise PluginError(f"plugin '{ep.name}' ({ep.value}) failed to load: {exc}") from exc
+            except Exception as exc:  # name the culprit and the way around it
+                raise PluginError(
+                    f"plugin '{ep.name}' ({ep.value}) failed to load: {exc}; "
+                    f"disable it with SCT_DISABLE_PLUGINS={ep.name}"
+                ) from exc
             pm.register(module, name=ep.name)
             dist = getattr(ep, "dist", None)
             pm.sct_records[ep.name] = PluginRecord(  # type: ignore[attr-defined]

@@ -17,10 +17,41 @@ def _mask(indices) -> int:
     return bits
 
 
-def _cost_of(schema: ActionSchema, binding: dict, task: Task, default: float) -> float:
+class _FactGrounder:
+    """Bit indices of a schema's fluent literals for one argument tuple, without building Atoms."""
+
+    def __init__(self, schema: ActionSchema, fact_index: dict[tuple, int], fluents: frozenset[str]):
+        params = [p.name for p in schema.parameters]
+        constants: list[str] = []
+
+        def template(atom: Atom) -> tuple[str, tuple[int, ...]]:
+            picks = []
+            for t in atom.args:
+                if is_variable(t):
+                    picks.append(params.index(t))
+                else:
+                    picks.append(len(params) + len(constants))
+                    constants.append(t)
+            return atom.predicate, tuple(picks)
+
+        def templates(atoms) -> tuple:
+            return tuple(template(a) for a in atoms if a.predicate in fluents)
+
+        pre = schema.precondition
+        self.parts = (templates(pre.positive), templates(pre.negative), templates(schema.add),
+                      templates(schema.delete))
+        self.constants = tuple(constants)
+        self.index = fact_index
+
+    def __call__(self, args: tuple[str, ...]) -> list[list[int]]:
+        values = args + self.constants
+        get, pick = self.index.get, values.__getitem__
+        return [[i for i in (get((pred, *map(pick, picks))) for pred, picks in part) if i is not None]
+                for part in self.parts]
+
+
+def _cost_of(schema: ActionSchema, binding: dict, task: Task) -> float:
     cost = schema.cost
-    if cost is None:
-        return default
     if isinstance(cost, Atom):
         ground = cost.substitute(binding)
         try:
@@ -30,37 +61,29 @@ def _cost_of(schema: ActionSchema, binding: dict, task: Task, default: float) ->
     return float(cost)
 
 
-def _literal_holds(x: str, y: str) -> bool:
-    return x == y
-
-
 def compile_task(task: Task) -> CompiledTask:
     """Ground ``task`` by relaxed reachability and compile it to bitsets."""
     started = time.perf_counter()
     fluents = fluent_predicates(task)
     facts, bindings = reachable(task)
     fluent_facts = sorted(f for f in facts if f[0] in fluents)
-    atoms = tuple(Atom(f[0], tuple(f[1:])) for f in fluent_facts)
+    atoms = tuple(Atom(f[0], f[1:]) for f in fluent_facts)
     index = {atom: i for i, atom in enumerate(atoms)}
     static_atoms = frozenset(a for a in task.problem.init if a.predicate not in fluents)
     # Without action costs every action costs 1; with them, an action without a cost costs 0.
     default_cost = 0.0 if task.domain.has_action_costs else 1.0
 
+    fact_index = {f: i for i, f in enumerate(fluent_facts)}
     rows = []
     for schema in task.domain.actions.values():
+        ground = _FactGrounder(schema, fact_index, fluents)
         params = [p.name for p in schema.parameters]
         for args in bindings[schema.name]:
-            binding = dict(zip(params, args))
-            ground = lambda atoms_: [index.get(a.substitute(binding)) for a in atoms_]  # noqa: E731
-            pre = [i for i in ground(a for a in schema.precondition.positive if a.predicate in fluents)]
-            neg = [i for i in ground(a for a in schema.precondition.negative if a.predicate in fluents)
-                   if i is not None]
-            add = [i for i in ground(schema.add) if i is not None]
-            delete = [i for i in ground(schema.delete) if i is not None]
+            pre, neg, add, delete = ground(args)
             if set(pre) & set(neg):
                 continue  # requires an atom both true and false: never applicable
-            rows.append((Step(schema.name, args), sorted(set(pre)), neg, add, delete,
-                         _cost_of(schema, binding, task, default_cost)))
+            cost = default_cost if schema.cost is None else _cost_of(schema, dict(zip(params, args)), task)
+            rows.append((Step(schema.name, args), sorted(set(pre)), neg, add, delete, cost))
     rows.sort(key=lambda r: (r[0].name, r[0].args))
 
     pre_m, neg_m, add_m, del_m = [], [], [], []
@@ -75,8 +98,8 @@ def compile_task(task: Task) -> CompiledTask:
             required_by[i].append(o)
 
     goal = task.problem.goal
-    reachable_goal = all(_literal_holds(*eq) for eq in _ground_terms(goal.equal)) and not any(
-        _literal_holds(*ne) for ne in _ground_terms(goal.not_equal))
+    reachable_goal = all(x == y for x, y in _ground_terms(goal.equal)) and not any(
+        x == y for x, y in _ground_terms(goal.not_equal))
     goal_pos = goal_neg = 0
     for atom in goal.positive:
         if atom.predicate in fluents:

@@ -1,0 +1,58 @@
+"""A successor generator that tests each precondition atom once per state, not once per operator.
+
+Operators are stored in a trie over their positive precondition atoms, sorted by how many
+operators need each atom (most shared first, as Fast Downward's decision tree does).  A
+lookup walks only the branches whose atom holds in the state: it visits the true atoms of
+each node's child mask, never the operators that cannot apply.
+"""
+
+from __future__ import annotations
+
+from .compiled import CompiledTask
+
+
+class SuccessorGenerator:
+    """``applicable(state)``: the operators applicable in a state, in operator order."""
+
+    def __init__(self, task: CompiledTask):
+        self.task = task
+        rank = {a: (-len(ops), a) for a, ops in enumerate(task.required_by)}
+        trie: list[tuple[list[int], dict[int, int]]] = [([], {})]
+        for op, pre in enumerate(task.pre_atoms):
+            node = 0
+            for atom in sorted(pre, key=rank.__getitem__):
+                children = trie[node][1]
+                if atom not in children:
+                    children[atom] = len(trie)
+                    trie.append(([], {}))
+                node = children[atom]
+            trie[node][0].append(op)
+        neg = task.neg
+        #: per node: operators ending here without / with negative preconditions
+        self._plain = tuple(tuple(o for o in ops if not neg[o]) for ops, _ in trie)
+        self._guarded = tuple(tuple(o for o in ops if neg[o]) for ops, _ in trie)
+        self._child_mask = tuple(sum(1 << a for a in ch) for _, ch in trie)
+        self._child = tuple({1 << a: n for a, n in ch.items()} for _, ch in trie)
+
+    def applicable(self, state: int) -> list[int]:
+        """Applicable operators of ``state``, sorted by operator index."""
+        out: list[int] = []
+        plain, guarded, child_mask, child, neg = self._plain, self._guarded, self._child_mask, self._child, self.task.neg
+        stack = [0]
+        pop, push = stack.pop, stack.append
+        while stack:
+            node = pop()
+            if plain[node]:
+                out.extend(plain[node])
+            for o in guarded[node]:
+                if not state & neg[o]:
+                    out.append(o)
+            m = state & child_mask[node]
+            if m:
+                kids = child[node]
+                while m:
+                    low = m & -m
+                    push(kids[low])
+                    m ^= low
+        out.sort()
+        return out

@@ -1,0 +1,205 @@
+"""The paper's prompts (App. B "Evaluation Implementation Details", App. C "Training
+Implementation Details") verbatim, the functions that fill them, and its extraction rules.
+
+The texts are the paper's boxes as they render: ``\\#\\#\\#`` is ``###``, ``\\textbf{x}`` is
+``**x**``, line breaks inside a LaTeX paragraph are spaces, and ``\\par``/``\\medskip`` end a
+paragraph.  Placeholders (``{Your Initial State}`` in the paper) are ``$name`` fields of a
+:class:`string.Template`, so the braces the paper prints stay literal.
+
+States, goals and plans are written in the paper's list format: an atom ``(on a b)`` is
+``[on, a, b]``, a state ``[[clear, a], [on, a, b]]``, a plan ``[[unstack, c, b], [stack, c, d]]``.
+"""
+
+from __future__ import annotations
+
+import re
+from string import Template
+from typing import Iterable
+
+from .model import Atom, Condition, Domain, Plan, Step, Task
+
+# --- evaluation (App. B) -----------------------------------------------------------------
+
+#: "System Prompt for Evaluation"; the paper uses the same system prompt for training.
+EVALUATION_SYSTEM_PROMPT = (
+    "You are a robot assistant. Your task is to generate a plan given the initial and goal state. "
+    "A plan is a sequence of actions."
+)
+
+#: The "General request" paragraph of the evaluation user prompt (rephrased during training).
+GENERAL_REQUEST = (
+    "Your task is to predict a set of actions that arrive at the goal state starting from the initial state. "
+    "A state is defined by a set of predicates. Predicates can be static (i.e. describe invariant properties "
+    "of the environment that do not change over time) or dynamic."
+)
+
+#: "User Prompt for Evaluation".
+EVALUATION_USER_TEMPLATE = Template(
+    "### **General request**###\n"
+    "$general_request\n\n"
+    "### **Possible Predicates** ### : $predicates\n\n"
+    "### **Possible Actions** ###: $actions\n\n"
+    "### **Problem to Solve** ###: $initial_state $goal_state\n\n"
+    "### **Output** ###:Always output the final plan inside <FINAL> ... </FINAL>"
+)
+
+# --- CoT generation (App. C) -------------------------------------------------------------
+
+#: "System Prompt for Generating Symbolic-language Alignment CoT".
+COT_SYSTEM_PROMPT = (
+    "### **Role** ###\n"
+    "You are an expert in AI Planning (PDDL) and robotics task modeling. Your task is to generate a detailed "
+    "chain-of-thought reasoning process for solving the given planning problem.\n\n"
+    "### **Goal** ###\n"
+    "You will be provided with:\n\n"
+    "- The planning domain\n\n"
+    "- The initial state\n\n"
+    "- The goal state\n\n"
+    "- The ground truth task plan\n\n"
+    "### **Task Description** ###\n"
+    "Your job is to produce a step-by-step reasoning process that explains:\n\n"
+    "- Why each action was chosen\n\n"
+    "- How each action changes the state\n\n"
+    "- How the evolving state satisfies preconditions and leads toward the goal\n\n"
+    "- The logical connections between actions, state transitions, and goal achievement\n\n"
+    "- Explore a few applicable actions at each step other than the provided ground truth\n\n"
+    "- **After each step, briefly reflect on why alternative actions were not chosen at that point**\n\n"
+    "### **Output** ###\n"
+    "You can follow the EXAMPLE reasoning provided, return the full result."
+)
+
+#: "User Prompt for Generating Symbolic-language alignment CoT" (its typos kept: "starting the").
+COT_USER_TEMPLATE = Template(
+    "### **Problem Setting**: ### $problem_setting\n\n"
+    "### **Task Description**\n"
+    "Your task is to explain how to predict a set of actions that arrive at the goal state starting the "
+    "initial state.\n\n"
+    "### **Task to explain**: ###\n\n"
+    "Initial State: $initial_state\n\n"
+    "Goal State: $goal_state\n\n"
+    "Correct plan of actions: $plan\n\n"
+    "### **Solution**: ### After your reasoning, put your final explanation in this format:\n\n"
+    "{<REASON><ANSWER_HERE></REASON> }"
+)
+
+# --- extraction ("Code for Extracting Final Action Sequence" / "... CoT Response") ---------
+
+#: The last match counts; the pattern admits no nested opening tag inside the capture.
+FINAL_PATTERN = re.compile(r"<FINAL>((?:(?!<FINAL>).)*?)</FINAL>", re.DOTALL)
+REASON_PATTERN = re.compile(r"<REASON>((?:(?!<REASON>).)*?)</REASON>", re.DOTALL)
+#: Every bare token of a list-format text; the paper quotes each to read the list as JSON.
+LIST_TOKEN_PATTERN = re.compile(r"([^,\[\]\s]+)")
+
+
+def extract_final_answer(output: str) -> str | None:
+    """The paper's ``extract_answer`` for ``<FINAL>``: the last match with each token quoted."""
+    matches = FINAL_PATTERN.findall(output)
+    if matches:
+        return LIST_TOKEN_PATTERN.sub(r'"\1"', matches[-1])
+    return None
+
+
+def extract_reason(output: str) -> str | None:
+    """The paper's ``extract_answer`` for ``<REASON>``: the last match, unchanged."""
+    matches = REASON_PATTERN.findall(output)
+    if matches:
+        return matches[-1]
+    return None
+
+
+# --- the list format -----------------------------------------------------------------------
+
+
+def format_atom(atom: Atom) -> str:
+    """``(on a b)`` -> ``[on, a, b]``."""
+    return "[" + ", ".join((atom.predicate, *atom.args)) + "]"
+
+
+def format_step(step: Step) -> str:
+    """``(unstack c b)`` -> ``[unstack, c, b]``."""
+    return "[" + ", ".join(step.as_list()) + "]"
+
+
+def format_state(atoms: Iterable[Atom]) -> str:
+    """A set of atoms, sorted so the text does not depend on set order."""
+    return "[" + ", ".join(format_atom(a) for a in sorted(atoms)) + "]"
+
+
+def format_plan(plan: Plan | Iterable[Step]) -> str:
+    return "[" + ", ".join(format_step(s) for s in plan) + "]"
+
+
+def format_condition(condition: Condition) -> str:
+    """A goal or precondition: atoms as in states, a negated literal as ``[not, [on, a, b]]``."""
+    items = [format_atom(a) for a in condition.positive]
+    items += [f"[not, {format_atom(a)}]" for a in condition.negative]
+    items += [f"[=, {x}, {y}]" for x, y in condition.equal]
+    items += [f"[not, [=, {x}, {y}]]" for x, y in condition.not_equal]
+    return "[" + ", ".join(items) + "]"
+
+
+def describe_predicates(domain: Domain) -> str:
+    """The domain's predicates with their parameters, e.g. ``[on, ?x, ?y], [clear, ?x]``."""
+    return ", ".join(
+        "[" + ", ".join((p.name, *(q.name for q in p.parameters))) + "]" for p in domain.predicates.values()
+    )
+
+
+def describe_actions(domain: Domain) -> str:
+    """Each action schema on one line: parameters, preconditions, add and delete effects."""
+    lines = []
+    for schema in domain.actions.values():
+        head = "[" + ", ".join((schema.name, *(p.name for p in schema.parameters))) + "]"
+        lines.append(
+            f"{head}: preconditions {format_condition(schema.precondition)}; "
+            f"adds {format_state(schema.add)}; deletes {format_state(schema.delete)}"
+        )
+    return "\n" + "\n".join(lines)
+
+
+# --- filling the templates -------------------------------------------------------------------
+
+
+def evaluation_user_prompt(
+    predicates: str, actions: str, initial_state: str, goal_state: str, general_request: str = GENERAL_REQUEST
+) -> str:
+    """The evaluation user prompt; the state fields are labelled ``Initial State:``/``Goal State:``."""
+    return EVALUATION_USER_TEMPLATE.substitute(
+        general_request=general_request,
+        predicates=predicates,
+        actions=actions,
+        initial_state=f"Initial State: {initial_state}",
+        goal_state=f"Goal State: {goal_state}",
+    )
+
+
+def cot_user_prompt(problem_setting: str, initial_state: str, goal_state: str, plan: str) -> str:
+    """The CoT-generation user prompt."""
+    return COT_USER_TEMPLATE.substitute(
+        problem_setting=problem_setting, initial_state=initial_state, goal_state=goal_state, plan=plan
+    )
+
+
+def chat(system: str, user: str) -> list[dict]:
+    """A two-message conversation in the OpenAI/litellm chat form."""
+    return [{"role": "system", "content": system}, {"role": "user", "content": user}]
+
+
+def evaluation_messages(task: Task, general_request: str = GENERAL_REQUEST) -> list[dict]:
+    """The evaluation conversation for ``task`` (also the training prompt, with a rephrased request)."""
+    user = evaluation_user_prompt(
+        describe_predicates(task.domain),
+        describe_actions(task.domain),
+        format_state(task.problem.init),
+        format_condition(task.problem.goal),
+        general_request,
+    )
+    return chat(EVALUATION_SYSTEM_PROMPT, user)
+
+
+def cot_messages(task: Task, plan: Plan, problem_setting: str) -> list[dict]:
+    """The CoT-generation conversation: ``problem_setting`` describes the domain and task in words."""
+    user = cot_user_prompt(
+        problem_setting, format_state(task.problem.init), format_condition(task.problem.goal), format_plan(plan)
+    )
+    return chat(COT_SYSTEM_PROMPT, user)
