@@ -38,8 +38,8 @@ class GoalLiterals:
     static_false: tuple[str, ...]
     #: predicates of the positive goal atoms: the part of a state the progress score looks at.
     predicates: frozenset[str]
-    #: every literal in goal order, ``(atom, negated)``, for listing the missing ones.
-    ordered: tuple[tuple[Atom, bool], ...]
+    #: every atom literal in goal order, ``(atom, negated, PDDL text)``, for listing the missing ones.
+    ordered: tuple[tuple[Atom, bool, str], ...]
 
     @classmethod
     def of(cls, goal: Condition) -> "GoalLiterals":
@@ -53,7 +53,7 @@ class GoalLiterals:
             static_true=sum(holds for _, holds in equalities),
             static_false=tuple(text for text, holds in equalities if not holds),
             predicates=frozenset(a.predicate for a in positive),
-            ordered=tuple((a, False) for a in positive) + tuple((a, True) for a in negative),
+            ordered=tuple((a, False, str(a)) for a in positive) + tuple((a, True, f"(not {a})") for a in negative),
         )
 
     @property
@@ -83,7 +83,10 @@ class GoalLiterals:
 
     def missing(self, state: State) -> tuple[str, ...]:
         """The goal literals that do not hold in ``state``, in PDDL syntax and goal order."""
-        out = [f"(not {a})" if negated else str(a) for a, negated in self.ordered if (a in state) == negated]
+        absent, present = self.positive - state, self.negative & state
+        if not absent and not present:
+            return self.static_false
+        out = [text for a, negated, text in self.ordered if a in (present if negated else absent)]
         return (*out, *self.static_false)
 
 

@@ -17,6 +17,7 @@ class FailureKind(str, Enum):
     UNKNOWN_OBJECT = "unknown-object"
     TYPE_MISMATCH = "type-mismatch"
     PRECONDITION = "unsatisfied-precondition"
+    UNDEFINED_VALUE = "undefined-value"  # an action cost whose function has no value in :init
 
 
 @dataclass(frozen=True)

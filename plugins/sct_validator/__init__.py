@@ -1,1 +1,6 @@
-"""sct_validator plugin (being built)."""
+"""sct_validator: the built-in plan validator (PDDL semantics, compiled per task)."""
+
+from .plugin import SctValidator
+from .validator import PlanValidator
+
+__all__ = ["PlanValidator", "SctValidator"]
