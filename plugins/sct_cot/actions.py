@@ -1,0 +1,73 @@
+"""Ground actions of a plan as atom sets, and the plan's state trace when no search trace exists."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sct_sdk.errors import SctError
+from sct_sdk.model import Atom, State, Step, Task
+from sct_sdk.planners import SearchTrace, TraceStep
+
+
+@dataclass(frozen=True)
+class GroundStep:
+    """A step with its schema bound to the step's arguments."""
+
+    step: Step
+    pre: tuple[Atom, ...]  # positive preconditions, schema order
+    neg: tuple[Atom, ...]  # negative preconditions
+    add: tuple[Atom, ...]
+    delete: tuple[Atom, ...]
+
+    def applicable(self, state: State) -> bool:
+        return all(a in state for a in self.pre) and not any(a in state for a in self.neg)
+
+    def unsatisfied(self, state: State) -> list[tuple[Atom, bool]]:
+        """The precondition literals that fail in ``state``, as ``(atom, negated)``."""
+        return [(a, False) for a in self.pre if a not in state] + [(a, True) for a in self.neg if a in state]
+
+    def apply(self, state: State) -> State:
+        """PDDL semantics: delete first, then add."""
+        return (state - frozenset(self.delete)) | frozenset(self.add)
+
+
+def same_step(a: Step, b: Step) -> bool:
+    """True when two steps name the same ground action (PDDL names are case-insensitive)."""
+    return a.name.lower() == b.name.lower() and tuple(x.lower() for x in a.args) == tuple(x.lower() for x in b.args)
+
+
+def ground(task: Task, step: Step) -> GroundStep:
+    """Bind the schema ``step`` names to its arguments (names compare case-insensitively)."""
+    schema = task.domain.actions.get(step.name) or task.domain.actions.get(step.name.lower())
+    if schema is None:
+        raise SctError(f"{step}: the domain has no action '{step.name}'")
+    if len(step.args) != schema.arity:
+        raise SctError(f"{step}: action '{schema.name}' takes {schema.arity} argument(s)")
+    args = tuple(a.lower() for a in step.args)
+    binding = {p.name: a for p, a in zip(schema.parameters, args)}
+    bind = lambda atoms: tuple(dict.fromkeys(a.substitute(binding) for a in atoms))  # noqa: E731
+    return GroundStep(
+        Step(schema.name, args), bind(schema.precondition.positive), bind(schema.precondition.negative),
+        bind(schema.add), bind(schema.delete),
+    )
+
+
+def plan_trace(task: Task, steps: tuple[Step, ...]) -> SearchTrace:
+    """The states a plan visits and, per state, the other applicable actions (no search: no
+    heuristic values and no dead ends)."""
+    from sct_sdk.grounding import SuccessorGenerator, compile_task
+
+    compiled = compile_task(task)
+    successors = SuccessorGenerator(compiled)
+    state: State = frozenset(task.problem.init)
+    out = []
+    for index, step in enumerate(steps):
+        action = ground(task, step)
+        if not action.applicable(state):
+            missing = ", ".join(str(a) for a, _ in action.unsatisfied(state))
+            raise SctError(f"step {index + 1} {step} is not applicable: {missing} does not hold as required")
+        bits = compiled.from_atoms(state)
+        others = tuple(compiled.steps[o] for o in successors.applicable(bits) if compiled.steps[o] != action.step)
+        out.append(TraceStep(state, action.step, others))
+        state = action.apply(state)
+    return SearchTrace(tuple(out), state)
