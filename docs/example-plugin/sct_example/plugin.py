@@ -13,8 +13,8 @@ def sct_register_planners(register):
     register(BreadthFirstPlanner())
 
 
-@hookimpl
-def sct_parse_plan(text, task):
+@hookimpl(tryfirst=True)  # before the built-in reader, which claims every text (and raises on JSON)
+def sct_parse_plan(text):  # an implementation takes only the hook arguments it needs
     return read_json_plan(text)
 
 
