@@ -1,0 +1,144 @@
+"""``sct suite list`` and ``sct suite build``: data on stdout, progress and tables on stderr."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import click
+
+from sct_sdk.errors import SctError
+
+
+def installed_suites() -> dict:
+    """Every registered problem sampler that is a ``Suite``, by name."""
+    from sct_sdk import default_sct
+
+    from .suites import Suite
+
+    return {s.name: s for s in default_sct().problem_samplers if isinstance(s, Suite)}
+
+
+def find_suite(name: str):
+    suites = installed_suites()
+    if name not in suites:
+        raise SctError(f"unknown suite '{name}' (available: {', '.join(sorted(suites)) or 'none installed'})")
+    return suites[name]
+
+
+def _stderr():
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
+@click.group("suite")
+def suite_group() -> None:
+    """Evaluation suites: Blocksworld Classic/Hard/Align and the unseen domains."""
+
+
+@suite_group.command("list")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
+def list_command(as_json: bool) -> None:
+    """List the installed suites."""
+    rows = [{
+        "name": s.name,
+        "domains": [f.removesuffix(".pddl") for f in s.domain_files],
+        "families": [f.name for f in s.families],
+        "distribution": s.distribution,
+        "lengths": [s.min_length, s.max_length],
+        "default_n": s.default_n,
+        "description": s.description,
+    } for s in installed_suites().values()]
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="sct suites")
+    for column in ("name", "domain", "distribution", "lengths", "n", "description"):
+        table.add_column(column)
+    for r in rows:
+        table.add_row(r["name"], ", ".join(r["domains"]), r["distribution"], f"{r['lengths'][0]}-{r['lengths'][1]}",
+                      str(r["default_n"]), r["description"])
+    Console().print(table)
+
+
+def _validator():
+    """A function returning an error message for a plan that fails the ``sct`` validator."""
+    from sct_sdk import default_sct
+
+    sct = default_sct()
+    if "sct" not in sct.validators:
+        return None
+
+    def check(task, plan):
+        result = sct.validate(task, plan)
+        if result.success:
+            return None
+        failure = result.first_failure
+        return failure.reason if failure is not None else "goal not reached"
+
+    return check
+
+
+@suite_group.command("build")
+@click.argument("name")
+@click.option("--n", "n", type=click.IntRange(min=1), default=None, help="Number of tasks [default: the suite's, 200].")
+@click.option("--seed", type=int, default=0, show_default=True, help="Random seed (same seed, same files).")
+@click.option("--out", type=click.Path(file_okay=False), default=None, help="Output folder [default: suites/NAME].")
+@click.option("--min-length", type=click.IntRange(min=0), default=None, help="Least optimal plan length.")
+@click.option("--max-length", type=click.IntRange(min=0), default=None, help="Greatest optimal plan length.")
+@click.option("--bucket", default=None, help="Only this length bucket, e.g. 30+.")
+@click.option("--no-plot", is_flag=True, help="Do not write distribution.png.")
+@click.option("--json", "as_json", is_flag=True, help="Print the build summary as JSON.")
+def build_command(name, n, seed, out, min_length, max_length, bucket, no_plot, as_json) -> None:
+    """Build suite NAME: PDDL files, optimal plans, suite.jsonl and distribution.png.
+
+    An interrupted build resumes when run again with the same options.
+    Exit status: 0 built, 2 bad input (unknown suite, impossible length target).
+    """
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .export import SuiteWriter, plot_distribution
+
+    suite = find_suite(name)
+    if min_length is not None or max_length is not None or bucket is not None:
+        suite = suite.with_options(min_length=min_length, max_length=max_length, bucket=bucket)
+    n = suite.default_n if n is None else n
+    out_dir = Path(out) if out is not None else Path("suites") / suite.name
+    writer = SuiteWriter(suite, out_dir, seed)
+    started = time.perf_counter()
+    console = _stderr()
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=console, transient=True) as bar:
+        job = bar.add_task(f"building {suite.name}", total=n)
+        report = writer.build(n, validate=_validator(), progress=lambda done: bar.update(job, completed=done))
+    elapsed = time.perf_counter() - started
+    plot = None if no_plot else plot_distribution(report.rows, suite, out_dir / "distribution.png")
+    _print_summary(console, suite, report.rows, elapsed, report.reused)
+    summary = {
+        "suite": suite.name, "n": len(report.rows), "seed": seed, "out": str(out_dir),
+        "counts": {b.label: report.counts().get(b.label, 0) for b in suite.buckets},
+        "reused": report.reused, "time_s": round(elapsed, 3),
+        "jsonl": str(out_dir / "suite.jsonl"), "plot": str(plot) if plot else None,
+    }
+    click.echo(json.dumps(summary, indent=2) if as_json else summary["jsonl"])
+
+
+def _print_summary(console, suite, rows: list[dict], elapsed: float, reused: int) -> None:
+    from rich.table import Table
+
+    console.print(f"{suite.name}: {len(rows)} tasks in {elapsed:.1f} s" + (f" ({reused} resumed)" if reused else ""))
+    table = Table()
+    for column in ("bucket", "tasks", "min", "mean", "max"):
+        table.add_column(column, justify="right")
+    for b in suite.buckets:
+        lengths = [r["optimal_length"] for r in rows if r["bucket"] == b.label]
+        if lengths:
+            table.add_row(b.label, str(len(lengths)), str(min(lengths)), f"{sum(lengths) / len(lengths):.1f}", str(max(lengths)))
+        else:
+            table.add_row(b.label, "0", "-", "-", "-")
+    console.print(table)
