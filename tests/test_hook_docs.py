@@ -117,7 +117,7 @@ def with_installed(plugin: object, **env: str) -> Sct:
 
 
 def before_pddl(plugin: object) -> Sct:
-    """An Sct where ``plugin`` is registered before the PDDL reader (so, without tryfirst, after it)."""
+    """An Sct where ``plugin`` is registered before the PDDL reader: it runs first only because that reader is trylast."""
     import sct_pddl.plugin
     import sct_validator.plugin
 

@@ -1,1 +1,29 @@
-"""The PDDL front end: normalisation for LLM-written PDDL, tarski parsing, writing, plan formats."""
+"""The PDDL front end: a located reader for LLM-written PDDL, tarski checks, writing, plan formats.
+
+Public API::
+
+    parse_domain(text, filename) -> Domain
+    parse_problem(text, domain, filename) -> Problem
+    load_task(domain_path, problem_path) -> Task
+    write_domain(domain) -> str, write_problem(problem, domain) -> str
+    read_plan(text, task=None) -> Plan, extract_final(text), format_plan_ipc(plan), format_plan_list(plan)
+    read_state_list(text, task=None) -> frozenset[Atom], format_state_list(state)
+"""
+
+from .api import load_task, parse_domain, parse_problem, write_domain, write_problem
+from .plan_formats import (
+    extract_final,
+    format_plan_ipc,
+    format_plan_list,
+    format_state_list,
+    read_plan,
+    read_plan_ipc,
+    read_plan_list,
+    read_state_list,
+)
+
+__all__ = [
+    "parse_domain", "parse_problem", "load_task", "write_domain", "write_problem",
+    "read_plan", "read_plan_ipc", "read_plan_list", "extract_final",
+    "format_plan_ipc", "format_plan_list", "read_state_list", "format_state_list",
+]

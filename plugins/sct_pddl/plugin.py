@@ -1,27 +1,38 @@
-"""Hook implementations of the PDDL front-end plugin."""
+"""Hook implementations of the PDDL front-end plugin.
+
+The readers are ``trylast``: they accept any text and explain what is wrong with it, so
+readers of other formats, from other plugins, get their chance first.
+"""
 
 from __future__ import annotations
 
 from sct_sdk import hookimpl
 
-from . import reader, writer
+from . import api
 
 
-@hookimpl
+@hookimpl(trylast=True)
 def sct_parse_domain(text: str, filename: str):
-    return reader.parse_domain(text, filename)
+    return api.parse_domain(text, filename)
 
 
-@hookimpl
+@hookimpl(trylast=True)
 def sct_parse_problem(text: str, filename: str, domain):
-    return reader.parse_problem(text, domain, filename)
+    return api.parse_problem(text, domain, filename)
 
 
 @hookimpl
 def sct_write_domain(domain):
-    return writer.write_domain(domain)
+    return api.write_domain(domain)
 
 
 @hookimpl
 def sct_write_problem(problem, domain):
-    return writer.write_problem(problem, domain)
+    return api.write_problem(problem, domain)
+
+
+@hookimpl(trylast=True)
+def sct_parse_plan(text: str, task):
+    from . import plan_formats
+
+    return plan_formats.read_plan(text, task)

@@ -1,16 +1,48 @@
-"""Write the sct data model back to PDDL that tarski and Fast Downward read."""
+"""Write the sct data model back to PDDL that tarski and Fast Downward read.
+
+A ``Spelling`` (optional) says how types and objects are written; by default names as they
+are and a tuple type as ``(either ...)``.  The tarski check passes its own, since tarski has
+no ``either`` and wants distinct names for types, objects and predicates.
+"""
 
 from __future__ import annotations
 
-from sct_sdk.model import ROOT_TYPE, ActionSchema, Atom, Domain, Parameter, Problem, TypeRef
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+from sct_sdk.model import ROOT_TYPE, ActionSchema, Atom, Condition, Domain, Parameter, Problem, TypeRef
 
 
-def _type(t: TypeRef) -> str:
+def pddl_type(t: TypeRef) -> str:
+    """A type name, or ``(either t1 t2 ...)`` for a tuple."""
     return t if isinstance(t, str) else "(either " + " ".join(t) + ")"
 
 
-def _params(params: tuple[Parameter, ...], typed: bool) -> str:
-    return " ".join(f"{p.name} - {_type(p.type)}" if typed else p.name for p in params)
+@dataclass(frozen=True)
+class Spelling:
+    """How the output spells types (``type_text``) and objects (``objects``: renames)."""
+
+    type_text: Callable[[TypeRef], str] = pddl_type
+    objects: Mapping[str, str] = field(default_factory=dict)
+
+    def atom(self, a: Atom) -> str:
+        if not self.objects:
+            return str(a)
+        return "(" + " ".join((a.predicate, *(self.objects.get(x, x) for x in a.args))) + ")"
+
+    def term(self, name: str) -> str:
+        return self.objects.get(name, name)
+
+
+PLAIN = Spelling()
+
+
+def _params(params: tuple[Parameter, ...], typed: bool, sp: Spelling) -> str:
+    return " ".join(f"{p.name} - {sp.type_text(p.type)}" if typed else p.name for p in params)
+
+
+def _application(name: str, params: tuple[Parameter, ...], typed: bool, sp: Spelling) -> str:
+    return "(" + " ".join((name, _params(params, typed, sp))).rstrip() + ")"
 
 
 def _conjunction(parts: list[str], indent: str) -> str:
@@ -21,35 +53,43 @@ def _conjunction(parts: list[str], indent: str) -> str:
     return "(and " + f"\n{indent}     ".join(parts) + ")"
 
 
-def _typed_names(names: dict[str, str], typed: bool) -> str:
+def _literals(c: Condition, sp: Spelling) -> list[str]:
+    out = [sp.atom(a) for a in c.positive]
+    out += [f"(not {sp.atom(a)})" for a in c.negative]
+    out += [f"(= {sp.term(x)} {sp.term(y)})" for x, y in c.equal]
+    out += [f"(not (= {sp.term(x)} {sp.term(y)}))" for x, y in c.not_equal]
+    return out
+
+
+def _typed_names(names: Mapping[str, str], typed: bool, sp: Spelling) -> str:
     if not typed:
-        return " ".join(names)
+        return " ".join(sp.term(n) for n in names)
     by_type: dict[str, list[str]] = {}
     for name, t in names.items():
-        by_type.setdefault(t, []).append(name)
-    return "\n    ".join(" ".join(ns) + f" - {t}" for t, ns in by_type.items())
+        by_type.setdefault(t, []).append(sp.term(name))
+    return "\n    ".join(" ".join(ns) + f" - {sp.type_text(t)}" for t, ns in by_type.items())
 
 
-def _cost_expr(cost: float | Atom) -> str:
-    if isinstance(cost, Atom):
-        return str(cost)
-    return str(int(cost)) if float(cost).is_integer() else repr(float(cost))
+def _number(value: float) -> str:
+    return str(int(value)) if float(value).is_integer() else repr(float(value))
 
 
-def _action(action: ActionSchema, typed: bool) -> str:
-    effects = [str(a) for a in action.add] + [f"(not {a})" for a in action.delete]
+def _action(action: ActionSchema, typed: bool, sp: Spelling) -> str:
+    effects = [sp.atom(a) for a in action.add] + [f"(not {sp.atom(a)})" for a in action.delete]
     if action.cost is not None:
-        effects.append(f"(increase (total-cost) {_cost_expr(action.cost)})")
+        cost = sp.atom(action.cost) if isinstance(action.cost, Atom) else _number(action.cost)
+        effects.append(f"(increase (total-cost) {cost})")
     return (
         f"  (:action {action.name}\n"
-        f"   :parameters ({_params(action.parameters, typed)})\n"
-        f"   :precondition {_conjunction(action.precondition.literals(), '   ')}\n"
+        f"   :parameters ({_params(action.parameters, typed, sp)})\n"
+        f"   :precondition {_conjunction(_literals(action.precondition, sp), '   ')}\n"
         f"   :effect {_conjunction(effects, '   ')})"
     )
 
 
-def _requirements(domain: Domain) -> list[str]:
-    reqs = {":strips"}
+def requirements(domain: Domain) -> list[str]:
+    """The requirements the domain's constructs need, joined with those it states."""
+    reqs = {":strips", *domain.requirements}
     if _typed(domain):
         reqs.add(":typing")
     acts = domain.actions.values()
@@ -57,57 +97,64 @@ def _requirements(domain: Domain) -> list[str]:
         reqs.add(":negative-preconditions")
     if any(a.precondition.equal or a.precondition.not_equal for a in acts):
         reqs.add(":equality")
-    if domain.has_action_costs:
+    if domain.has_action_costs or domain.functions:
         reqs.add(":action-costs")
     return sorted(reqs)
 
 
 def _typed(domain: Domain) -> bool:
-    return any(t != ROOT_TYPE for t in domain.types)
+    if any(t != ROOT_TYPE for t in domain.types):
+        return True
+    params = [p for d in domain.predicates.values() for p in d.parameters]
+    params += [p for a in domain.actions.values() for p in a.parameters]
+    return any(p.type != ROOT_TYPE for p in params)
 
 
-def write_domain(domain: Domain) -> str:
+def _functions(domain: Domain, typed: bool, sp: Spelling) -> list[str]:
+    functions = [_application(f.name, f.parameters, typed, sp) for f in domain.functions.values()]
+    if domain.has_action_costs and "total-cost" not in domain.functions:
+        functions.insert(0, "(total-cost)")
+    return [f"{f} - number" for f in functions]
+
+
+def write_domain(domain: Domain, spelling: Spelling = PLAIN) -> str:
     """PDDL text for ``domain``."""
+    sp = spelling
     typed = _typed(domain)
-    out = [f"(define (domain {domain.name})", f"  (:requirements {' '.join(_requirements(domain))})"]
+    out = [f"(define (domain {domain.name})", f"  (:requirements {' '.join(requirements(domain))})"]
     if typed:
-        types = [f"{t} - {parent}" for t, parent in domain.types.items() if t != ROOT_TYPE and parent]
+        ordered = sorted((t for t, parent in domain.types.items() if parent), key=lambda t: len(domain.ancestors(t)))
+        types = [f"{sp.type_text(t)} - {sp.type_text(domain.types[t])}" for t in ordered]  # parents first
         out.append("  (:types " + " ".join(types) + ")")
     if domain.constants:
-        out.append(f"  (:constants {_typed_names(dict(domain.constants), typed)})")
-    preds = [f"({p.name}{' ' if p.parameters else ''}{_params(p.parameters, typed)})" for p in domain.predicates.values()]
+        out.append(f"  (:constants {_typed_names(domain.constants, typed, sp)})")
+    preds = [_application(p.name, p.parameters, typed, sp) for p in domain.predicates.values()]
     out.append("  (:predicates " + "\n    ".join(preds) + ")")
-    functions = dict(domain.functions)
-    if domain.has_action_costs and "total-cost" not in functions:
-        out.append("  (:functions (total-cost) - number"
-                   + "".join(f"\n    ({f.name} {_params(f.parameters, typed)}) - number" for f in functions.values()) + ")")
-    elif functions:
-        out.append("  (:functions " + "\n    ".join(
-            f"({f.name}{' ' if f.parameters else ''}{_params(f.parameters, typed)}) - number" for f in functions.values()) + ")")
-    out += [_action(a, typed) for a in domain.actions.values()]
+    functions = _functions(domain, typed, sp)
+    if functions:
+        out.append("  (:functions " + "\n    ".join(functions) + ")")
+    out += [_action(a, typed, sp) for a in domain.actions.values()]
     return "\n".join(out) + ")\n"
 
 
-def _number(value: float) -> str:
-    return str(int(value)) if float(value).is_integer() else repr(float(value))
-
-
-def write_problem(problem: Problem, domain: Domain) -> str:
+def write_problem(problem: Problem, domain: Domain, spelling: Spelling = PLAIN) -> str:
     """PDDL text for ``problem`` (a problem of ``domain``)."""
+    sp = spelling
     typed = _typed(domain)
-    init = [str(a) for a in sorted(problem.init)]
-    init += [f"(= {fn} {_number(v)})" for fn, v in problem.function_values.items()]
-    if domain.has_action_costs and not any(fn.predicate == "total-cost" for fn in problem.function_values):
+    init = [sp.atom(a) for a in sorted(problem.init)]
+    init += [f"(= {sp.atom(fn)} {_number(v)})" for fn, v in problem.function_values.items()]
+    if domain.has_action_costs and Atom("total-cost") not in problem.function_values:
         init.append("(= (total-cost) 0)")
-    out = [
-        f"(define (problem {problem.name}) (:domain {problem.domain_name})",
-        f"  (:objects {_typed_names(dict(problem.objects), typed)})",
+    out = [f"(define (problem {problem.name}) (:domain {problem.domain_name})"]
+    if problem.objects:
+        out.append(f"  (:objects {_typed_names(problem.objects, typed, sp)})")
+    out += [
         "  (:init " + "\n    ".join(init) + ")",
-        f"  (:goal {_conjunction(problem.goal.literals(), '  ')})",
+        f"  (:goal {_conjunction(_literals(problem.goal, sp), '  ')})",
     ]
     if problem.metric:
         out.append(f"  (:metric {problem.metric[0]} {problem.metric[1]})")
     return "\n".join(out) + ")\n"
 
 
-__all__ = ["write_domain", "write_problem"]
+__all__ = ["write_domain", "write_problem", "requirements", "Spelling", "pddl_type"]

@@ -13,7 +13,7 @@ def sct_register_planners(register):
     register(BreadthFirstPlanner())
 
 
-@hookimpl(tryfirst=True)  # before the built-in reader, which claims every text (and raises on JSON)
+@hookimpl  # runs before the built-in reader, which is trylast: it claims every text
 def sct_parse_plan(text):  # an implementation takes only the hook arguments it needs
     return read_json_plan(text)
 
