@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import re
 from string import Template
-from typing import Iterable
 
-from .model import Atom, Condition, Domain, Plan, Step, Task
+from .listformat import FINAL_PATTERN, REASON_PATTERN, format_condition, format_plan, format_state
+from .model import Domain, Plan, Task
 
 # --- evaluation (App. B) -----------------------------------------------------------------
 
@@ -84,9 +84,6 @@ COT_USER_TEMPLATE = Template(
 
 # --- extraction ("Code for Extracting Final Action Sequence" / "... CoT Response") ---------
 
-#: The last match counts; the pattern admits no nested opening tag inside the capture.
-FINAL_PATTERN = re.compile(r"<FINAL>((?:(?!<FINAL>).)*?)</FINAL>", re.DOTALL)
-REASON_PATTERN = re.compile(r"<REASON>((?:(?!<REASON>).)*?)</REASON>", re.DOTALL)
 #: Every bare token of a list-format text; the paper quotes each to read the list as JSON.
 LIST_TOKEN_PATTERN = re.compile(r"([^,\[\]\s]+)")
 
@@ -105,37 +102,6 @@ def extract_reason(output: str) -> str | None:
     if matches:
         return matches[-1]
     return None
-
-
-# --- the list format -----------------------------------------------------------------------
-
-
-def format_atom(atom: Atom) -> str:
-    """``(on a b)`` -> ``[on, a, b]``."""
-    return "[" + ", ".join((atom.predicate, *atom.args)) + "]"
-
-
-def format_step(step: Step) -> str:
-    """``(unstack c b)`` -> ``[unstack, c, b]``."""
-    return "[" + ", ".join(step.as_list()) + "]"
-
-
-def format_state(atoms: Iterable[Atom]) -> str:
-    """A set of atoms, sorted so the text does not depend on set order."""
-    return "[" + ", ".join(format_atom(a) for a in sorted(atoms)) + "]"
-
-
-def format_plan(plan: Plan | Iterable[Step]) -> str:
-    return "[" + ", ".join(format_step(s) for s in plan) + "]"
-
-
-def format_condition(condition: Condition) -> str:
-    """A goal or precondition: atoms as in states, a negated literal as ``[not, [on, a, b]]``."""
-    items = [format_atom(a) for a in condition.positive]
-    items += [f"[not, {format_atom(a)}]" for a in condition.negative]
-    items += [f"[=, {x}, {y}]" for x, y in condition.equal]
-    items += [f"[not, [=, {x}, {y}]]" for x, y in condition.not_equal]
-    return "[" + ", ".join(items) + "]"
 
 
 def describe_predicates(domain: Domain) -> str:

@@ -15,7 +15,7 @@ from sct_pddl import (
     read_plan,
     read_state_list,
 )
-from sct_sdk import Atom, Plan, Sct, Step, Task
+from sct_sdk import Atom, Plan, Sct, Task
 from sct_sdk.errors import PlanFormatError
 
 DOMAIN = parse_domain("""(define (domain paper-bw) (:types block table robot)

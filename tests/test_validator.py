@@ -10,7 +10,6 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sct_sdk import Sct
 from sct_sdk.metrics import goal_fraction, progress_score
 from sct_sdk.model import ActionSchema, Atom, Condition, Domain, Parameter, Plan, PredicateDef, Problem, Step, Task
 from sct_sdk.validators import FailureKind

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from sct_sdk.components import LanguageModel
 from sct_sdk.errors import ConfigError, PlanFormatError, SctError

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from sct_sdk.model import Plan, Task
 from sct_sdk.planners import SearchTrace
-from sct_sdk.prompts import format_plan, format_state, format_step
+from sct_sdk.listformat import format_plan, format_state, format_step
 
 from .story import PlanStory
 

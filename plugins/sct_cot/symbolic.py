@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 from sct_sdk.model import Plan, Task
 from sct_sdk.planners import SearchTrace
-from sct_sdk.prompts import format_condition, format_plan, format_state, format_step
+from sct_sdk.listformat import format_condition, format_plan, format_state, format_step
 
-from .actions import GroundStep, ground
+from .actions import ground
 from .alternatives import Verdict, VerdictKind, judge
 from .phrasing import Phrasebook, problem_rng
 from .story import PlanStory

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Iterable
 
 from sct_sdk.model import Atom
-from sct_sdk.prompts import format_atom
+from sct_sdk.listformat import format_atom
 
 
 def join(items: Iterable[str]) -> str:

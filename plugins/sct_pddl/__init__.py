@@ -10,12 +10,13 @@ Public API::
     read_state_list(text, task=None) -> frozenset[Atom], format_state_list(state)
 """
 
+from sct_sdk.listformat import format_plan as format_plan_list
+from sct_sdk.listformat import format_state as format_state_list
+
 from .api import load_task, parse_domain, parse_problem, write_domain, write_problem
 from .plan_formats import (
     extract_final,
     format_plan_ipc,
-    format_plan_list,
-    format_state_list,
     read_plan,
     read_plan_ipc,
     read_plan_list,

@@ -17,21 +17,14 @@ from __future__ import annotations
 import re
 
 from sct_sdk.errors import PlanFormatError
+from sct_sdk.listformat import extract_final
 from sct_sdk.model import Atom, Plan, State, Step, Task
 
 from .object_names import ObjectResolver
 
-#: The paper's extraction rule: the capture holds no nested ``<FINAL>``; the last match counts.
-FINAL_PATTERN = re.compile(r"<FINAL>((?:(?!<FINAL>).)*?)</FINAL>", re.DOTALL)
 _LIST_TOKEN = re.compile(r"""\s+|\[|\]|,|"[^"\n]*"|'[^'\n]*'|[^\s,\[\]"']+|["']""")
 _WORDS = re.compile(r"[^\s,]+")  # commas between arguments, as models sometimes write, are ignored
 _IPC_LINE = re.compile(r"^\s*(?:\d+(?:\.\d+)?\s*:\s*)?\(([^()]*)\)\s*(?:\[[^\]]*\])?\s*$")
-
-
-def extract_final(text: str) -> str | None:
-    """The content of the last ``<FINAL>...</FINAL>`` in ``text``, or ``None``."""
-    matches = FINAL_PATTERN.findall(text)
-    return matches[-1] if matches else None
 
 
 def read_plan(text: str, task: Task | None = None) -> Plan:
@@ -88,21 +81,7 @@ def format_plan_ipc(plan: Plan) -> str:
     return "".join(f"{step}\n" for step in plan)
 
 
-def format_plan_list(plan: Plan) -> str:
-    """The list format ``[[action, arg, ...], ...]``."""
-    return _format_lists([step.as_list() for step in plan])
-
-
-def format_state_list(state: State) -> str:
-    """A state in the list format, atoms sorted."""
-    return _format_lists([[a.predicate, *a.args] for a in sorted(state)])
-
-
 # --- helpers -------------------------------------------------------------------------------------
-def _format_lists(items: list[list[str]]) -> str:
-    return "[" + ", ".join("[" + ", ".join(item) + "]" for item in items) + "]"
-
-
 def _step(words: list[str], resolver: ObjectResolver, where: str) -> Step:
     name = words[0].lower()
     types = resolver.parameter_types(name, actions=True)

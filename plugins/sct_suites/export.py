@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Callable
 
 from sct_sdk.errors import SctError
+from sct_sdk.listformat import format_plan, format_state
 from sct_sdk.model import Atom, Plan, Step, Task
 from sct_sdk.resultlog import ResultLog
 
@@ -46,16 +47,12 @@ def list_term(name: str, style: str) -> str:
 
 def state_list(atoms: frozenset[Atom] | tuple[Atom, ...], style: str) -> str:
     """Atoms in the list format, sorted, objects as ``list_term`` writes them."""
-    from sct_pddl.plan_formats import format_state_list
-
-    return format_state_list(frozenset(Atom(a.predicate, tuple(list_term(x, style) for x in a.args)) for a in atoms))
+    return format_state(frozenset(Atom(a.predicate, tuple(list_term(x, style) for x in a.args)) for a in atoms))
 
 
 def plan_list(plan: Plan, style: str) -> str:
     """A plan in the list format, ``[[unstack, 3, 7, 0], [stack, 3, 4, 0]]``."""
-    from sct_pddl.plan_formats import format_plan_list
-
-    return format_plan_list(Plan(tuple(Step(s.name, tuple(list_term(x, style) for x in s.args)) for s in plan)))
+    return format_plan(Plan(tuple(Step(s.name, tuple(list_term(x, style) for x in s.args)) for s in plan)))
 
 
 @dataclass
