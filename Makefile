@@ -14,7 +14,7 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e ".[test,peers]"
+	$(BIN)/python -m pip install -q -e ".[test,peers,data]"
 	touch $@
 
 # The main job: parse, ground, solve and validate the IPC conformance corpus.

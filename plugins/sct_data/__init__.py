@@ -1,0 +1,1 @@
+"""sct_data: problem samplers for any domain and the training-dataset builder."""

@@ -1,0 +1,1 @@
+"""Hook implementations of the sct_data plugin."""
