@@ -49,11 +49,17 @@ class RewardFunction(Protocol):
 
 @runtime_checkable
 class LanguageModel(Protocol):
-    """A chat model (any provider through litellm, or a local model directory)."""
+    """A chat model (any provider through litellm, or a local model directory).
+
+    ``chat`` takes OpenAI-style ``messages`` and options (``tools``, ``temperature``,
+    ``max_tokens``, ``n``, ...) and returns an OpenAI-style chat completion: a mapping or
+    object with ``choices[i].message`` (``content``, ``tool_calls``), ``choices[i].finish_reason``
+    and ``usage`` (``prompt_tokens``, ``completion_tokens``), as litellm's ``ModelResponse``.
+    """
 
     name: str
 
-    def chat(self, messages: list[dict], **options: Any) -> dict: ...
+    def chat(self, messages: list[dict], **options: Any) -> Any: ...
 
 
 @runtime_checkable

@@ -77,6 +77,11 @@ def sct_register_models(sct: "Sct", register: "Callable[[LanguageModel], None]")
     """Register language models or model providers."""
 
 
+@hookspec(firstresult=True)
+def sct_resolve_model(sct: "Sct", spec: str) -> "LanguageModel | None":
+    """Turn a model string (``openai/gpt-4o``, a local model directory, ...) into a model."""
+
+
 @hookspec
 def sct_register_perception_backends(sct: "Sct", register: "Callable[[PerceptionBackend], None]") -> None:
     """Register perception backends."""

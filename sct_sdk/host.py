@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import pluggy
 
-from .errors import SctError
+from .errors import SctError, UnknownComponentError
 from .events import Event
 from .model import Domain, Plan, Problem, Task
 from .planners import SearchResult, SolveOptions
@@ -83,6 +83,19 @@ class Sct:
     @cached_property
     def tools(self) -> Registry:
         return self._collect("tool", self.hook.sct_register_tools)
+
+    def model(self, spec: str) -> Any:
+        """A language model by registered name, else by a model string a plugin resolves."""
+        if spec in self.models:
+            return self.models.get(spec)
+        model = self.hook.sct_resolve_model(sct=self, spec=spec)
+        if model is None:
+            known = ", ".join(self.models.names()) or "none registered"
+            raise UnknownComponentError(
+                f"no plugin resolves the model '{spec}' (registered models: {known}; "
+                "model strings need the litellm plugin: pip install 'sct[llm]')"
+            )
+        return model
 
     # --- PDDL and plans ---------------------------------------------------------------------
     def parse_domain(self, text: str, filename: str = "<string>") -> Domain:

@@ -23,7 +23,7 @@ from click.testing import CliRunner
 
 from sct_sdk import Atom, Condition, Domain, Plan, Problem, Sct, Task, create_plugin_manager, default_sct, hookspecs
 from sct_sdk.components import DomainSource, LanguageModel, PerceptionBackend, ProblemSampler, RobotBackend
-from sct_sdk.errors import PluginError, SctError
+from sct_sdk.errors import PluginError, SctError, UnknownComponentError
 from sct_sdk.validators import FailureKind
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "hooks.md"
@@ -204,6 +204,16 @@ def exercise_models(plugin, ctx):
     assert isinstance(model, LanguageModel)
 
 
+def exercise_resolve_model(plugin, ctx):
+    sct = alone(plugin)
+    model = sct.model("echo/test")
+    assert isinstance(model, LanguageModel) and model.name == "echo/test"
+    reply = model.chat([{"role": "user", "content": "pick up a"}])
+    assert reply["choices"][0]["message"]["content"] == "pick up a"
+    with pytest.raises(UnknownComponentError, match="no plugin resolves the model 'other/x'"):
+        sct.model("other/x")
+
+
 def exercise_perception_backends(plugin, ctx):
     sct = with_installed(plugin)
     backend, task = sct.perception_backends.get("facts-file"), blocks_task(sct, ctx)
@@ -301,6 +311,7 @@ EXERCISES = {
     "sct_register_cot_writers": exercise_cot_writers,
     "sct_register_reward_functions": exercise_reward_functions,
     "sct_register_models": exercise_models,
+    "sct_resolve_model": exercise_resolve_model,
     "sct_register_perception_backends": exercise_perception_backends,
     "sct_register_robot_backends": exercise_robot_backends,
     "sct_register_tools": exercise_tools,
