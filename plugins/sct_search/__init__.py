@@ -1,1 +1,1 @@
-"""sct_search plugin (being built)."""
+"""sct_search: grounded heuristic-search planners (lazy GBFS with hFF, A* with hmax)."""

@@ -1,0 +1,152 @@
+"""Fact landmarks and the landmark-count heuristic (LAMA's hLM, simplified).
+
+Landmarks are found by backchaining from the goals (Zhu & Givan / RHW style): for a landmark
+``p`` not true initially, its *first achievers* are the operators adding ``p`` that are
+relaxed-reachable without ever reaching ``p``; preconditions shared by all first achievers
+are landmarks too, ordered greedy-necessarily before ``p``.  Facts live in the relaxed fact
+space of :class:`RelaxedExploration` (atoms, then "not" facts of negated atoms).
+
+A state's accepted landmarks are inherited from its parent plus those true in it;
+``hLM = |not accepted| + |accepted but needed again|`` (false goals, and false greedy-necessary
+parents of landmarks not yet accepted).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sct_sdk.grounding import CompiledTask
+
+from .heuristics import RelaxedExploration
+
+#: landmarks beyond this many are not backchained from (bounds the set-up on huge tasks)
+MAX_LANDMARKS = 400
+
+
+def _first_achievers(relaxed: RelaxedExploration, init_facts: list[int], fact: int,
+                     achievers: list[int]) -> list[int]:
+    """The ``achievers`` of ``fact`` that are relaxed-reachable without reaching ``fact``.
+
+    The exploration never fires an operator adding ``fact`` and stops as soon as every
+    achiever has all its preconditions.
+    """
+    reached = [False] * len(relaxed.required_by)
+    unsat = [len(p) for p in relaxed.pre]
+    waiting = sum(1 for o in achievers if unsat[o])
+    queue = [f for f in init_facts if f != fact]
+    for f in queue:
+        reached[f] = True
+    fire = [o for o, p in enumerate(relaxed.pre) if not p]
+    while (queue or fire) and waiting:
+        for o in fire:
+            adds = relaxed.add[o]
+            if fact in adds:
+                waiting -= 1
+                continue
+            for b in adds:
+                if not reached[b]:
+                    reached[b] = True
+                    queue.append(b)
+        fire = []
+        nxt, queue = queue, []
+        for f in nxt:
+            for o in relaxed.required_by[f]:
+                unsat[o] -= 1
+                if not unsat[o]:
+                    fire.append(o)
+    return [o for o in achievers if not unsat[o]]
+
+
+@dataclass(frozen=True)
+class Landmarks:
+    """Landmark facts as two atom masks (true-atom landmarks, false-atom landmarks)."""
+
+    atoms: int  # atoms that must be true at some point
+    negated: int  # atoms that must be false at some point
+    goal_atoms: int
+    goal_negated: int
+    #: per landmark atom bit index / negated atom bit index: (parent atoms mask, parent negated mask)
+    parents_of_atom: dict[int, tuple[int, int]]
+    parents_of_negated: dict[int, tuple[int, int]]
+
+    @property
+    def count(self) -> int:
+        return self.atoms.bit_count() + self.negated.bit_count()
+
+
+def find_landmarks(task: CompiledTask, relaxed: RelaxedExploration) -> Landmarks:
+    """Backchain landmarks from the goals (see the module docstring)."""
+    n = len(task.atoms)
+    negated_atom = {k: bit.bit_length() - 1 for bit, k in relaxed.negated}
+    init_facts = relaxed.facts(task.init)
+    init_set = set(init_facts)
+    goals = relaxed.goal_facts
+    found: dict[int, set[int]] = {g: set() for g in goals}
+    queue = list(goals)
+    adders: list[list[int]] = [[] for _ in relaxed.required_by]
+    for o, adds in enumerate(relaxed.add):
+        for f in adds:
+            adders[f].append(o)
+    while queue and len(found) < MAX_LANDMARKS:
+        p = queue.pop(0)
+        if p in init_set:
+            continue
+        achievers = _first_achievers(relaxed, init_facts, p, adders[p])
+        if not achievers:
+            continue
+        shared = set(relaxed.pre[achievers[0]]).intersection(*(relaxed.pre[o] for o in achievers[1:]))
+        for q in sorted(shared):
+            found[p].add(q)
+            if q not in found:
+                found[q] = set()
+                queue.append(q)
+
+    def split(facts) -> tuple[int, int]:
+        atoms = negs = 0
+        for f in facts:
+            if f < n:
+                atoms |= 1 << f
+            else:
+                negs |= 1 << negated_atom[f]
+        return atoms, negs
+
+    atoms, negs = split(found)
+    return Landmarks(atoms, negs, task.goal_pos, task.goal_neg,
+                     {f: split(ps) for f, ps in found.items() if f < n},
+                     {negated_atom[f]: split(ps) for f, ps in found.items() if f >= n})
+
+
+class LandmarkCount:
+    """hLM over accepted-landmark pairs ``(atoms, negated)`` carried along search paths."""
+
+    def __init__(self, landmarks: Landmarks):
+        self.lm = landmarks
+
+    def accept(self, parent: tuple[int, int] | None, state: int) -> tuple[int, int]:
+        """The landmarks accepted in ``state``: the parent's plus those true now."""
+        lm = self.lm
+        atoms, negs = parent if parent is not None else (0, 0)
+        return atoms | (state & lm.atoms), negs | (~state & lm.negated)
+
+    def value(self, accepted: tuple[int, int], state: int) -> int:
+        lm = self.lm
+        acc_atoms, acc_negs = accepted
+        open_atoms, open_negs = lm.atoms & ~acc_atoms, lm.negated & ~acc_negs
+        need_atoms = lm.goal_atoms & ~state
+        need_negs = lm.goal_negated & state
+        for bits, parents in ((open_atoms, lm.parents_of_atom), (open_negs, lm.parents_of_negated)):
+            while bits:
+                low = bits & -bits
+                pa, pn = parents[low.bit_length() - 1]
+                need_atoms |= pa & ~state
+                need_negs |= pn & state
+                bits ^= low
+        again = (need_atoms & acc_atoms).bit_count() + (need_negs & acc_negs).bit_count()
+        return open_atoms.bit_count() + open_negs.bit_count() + again
+
+    def preferred(self, accepted: tuple[int, int], task: CompiledTask, ops: list[int]) -> list[int]:
+        """Applicable operators that achieve a landmark not yet accepted."""
+        open_atoms = self.lm.atoms & ~accepted[0]
+        open_negs = self.lm.negated & ~accepted[1]
+        add, delete = task.add, task.delete
+        return [o for o in ops if add[o] & open_atoms or delete[o] & open_negs]

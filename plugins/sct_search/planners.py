@@ -1,0 +1,144 @@
+"""The ``gbfs`` and ``astar`` planners: ground once, search, report a :class:`SearchResult`."""
+
+from __future__ import annotations
+
+import random
+import time
+
+from sct_sdk.errors import SctError
+from sct_sdk.grounding import CompiledTask, SuccessorGenerator, compile_task
+from sct_sdk.model import Plan, Task
+from sct_sdk.planners import SearchResult, SolveOptions, SolveStatus
+
+from .astar import astar
+from .heuristics import RelaxedExploration
+from .landmarks import LandmarkCount, find_landmarks
+from .lazy_gbfs import lazy_gbfs
+from .limits import Limits
+from .lmcut import LmCut
+from .space import Outcome
+from .trace import build_trace
+
+#: extra randomised runs allowed per further plan asked for with ``n_plans``.
+ATTEMPTS_PER_PLAN = 4
+
+
+def _shuffled_rank(n_operators: int, seed: int, attempt: int) -> list[int]:
+    order = list(range(n_operators))
+    random.Random(f"{seed}:{attempt}").shuffle(order)
+    rank = [0] * n_operators
+    for position, op in enumerate(order):
+        rank[op] = position
+    return rank
+
+
+def _plan_of(task: CompiledTask, outcome: Outcome) -> tuple[Plan, float, list[int]]:
+    path = outcome.space.path(outcome.goal)
+    ops = outcome.space.operators(path)
+    return Plan(tuple(task.steps[o] for o in ops)), float(sum(task.cost[o] for o in ops)), path
+
+
+class LamaSearch:
+    """Lazy GBFS with hFF and the landmark count; landmarks are found once per task."""
+
+    def __init__(self, task: CompiledTask, successors: SuccessorGenerator, stats: dict):
+        self.task, self.successors = task, successors
+        self.relaxed = RelaxedExploration(task)
+        started = time.perf_counter()
+        landmarks = find_landmarks(task, self.relaxed)
+        stats.update(landmarks=landmarks.count, landmarks_s=time.perf_counter() - started)
+        self.landmarks = LandmarkCount(landmarks)
+
+    @property
+    def evaluations(self) -> int:
+        return self.relaxed.evaluations
+
+    def run(self, limits: Limits, rank: list[int] | None = None) -> Outcome:
+        return lazy_gbfs(self.task, self.successors, self.relaxed, limits, rank, self.landmarks)
+
+
+class AstarSearch:
+    """A* with LM-cut."""
+
+    def __init__(self, task: CompiledTask, successors: SuccessorGenerator, stats: dict):
+        self.task, self.successors = task, successors
+        self.lmcut = LmCut(task, RelaxedExploration(task))
+
+    @property
+    def evaluations(self) -> int:
+        return self.lmcut.evaluations
+
+    def run(self, limits: Limits, rank: list[int] | None = None) -> Outcome:
+        return astar(self.task, self.successors, self.lmcut, limits, rank)
+
+
+def run_planner(name: str, make_search: type[LamaSearch | AstarSearch], task: Task,
+                options: SolveOptions) -> SearchResult:
+    """Compile ``task``, run its search (again with shuffled tie-breaking for ``n_plans``)."""
+    started = time.perf_counter()
+    try:
+        compiled = compile_task(task)
+    except SctError as exc:
+        return SearchResult(SolveStatus.ERROR, name, time_s=time.perf_counter() - started, message=str(exc))
+    stats = {"grounding_s": compiled.stats["grounding_s"], "operators": compiled.n_operators,
+             "atoms": len(compiled.atoms)}
+
+    def result(status: SolveStatus, message: str = "", **fields) -> SearchResult:
+        stats["search_s"] = time.perf_counter() - started - stats["grounding_s"] - stats.get("landmarks_s", 0.0)
+        return SearchResult(status, name, time_s=time.perf_counter() - started, stats=stats,
+                            message=message, **fields)
+
+    if not compiled.goal_reachable:
+        return result(SolveStatus.UNSOLVABLE, "the goal is unreachable even ignoring delete effects")
+    successors = SuccessorGenerator(compiled)
+    limits = Limits(options.timeout_s, options.memory_limit_mb, len(compiled.atoms), started)
+    search = make_search(compiled, successors, stats)
+    outcome = search.run(limits)
+    stats["evaluations"] = search.evaluations
+    if outcome.stopped:
+        return result(outcome.stopped.status, outcome.stopped.message, expanded=outcome.expanded,
+                      generated=outcome.generated)
+    if outcome.goal is None:
+        return result(SolveStatus.UNSOLVABLE, "the reachable state space holds no goal state",
+                      expanded=outcome.expanded, generated=outcome.generated)
+    plan, cost, path = _plan_of(compiled, outcome)
+    trace = build_trace(compiled, successors, outcome.space, path) if options.trace else None
+    plans = [plan]
+    seen = {plan.steps}
+    attempt = 0
+    while len(plans) < options.n_plans and attempt < ATTEMPTS_PER_PLAN * options.n_plans:
+        attempt += 1
+        rank = _shuffled_rank(compiled.n_operators, options.seed, attempt)
+        extra = search.run(limits, rank)
+        if extra.stopped:
+            break
+        if extra.goal is not None:
+            other = _plan_of(compiled, extra)[0]
+            if other.steps not in seen:
+                seen.add(other.steps)
+                plans.append(other)
+    stats.update(evaluations=search.evaluations, runs=attempt + 1)
+    message = "" if len(plans) >= options.n_plans else f"found {len(plans)} distinct plans of {options.n_plans}"
+    return result(SolveStatus.SOLVED, message, plan=plan, cost=cost, expanded=outcome.expanded,
+                  generated=outcome.generated, trace=trace, plans=tuple(plans))
+
+
+class AstarPlanner:
+    """Optimal: A* with the admissible LM-cut heuristic; respects action costs."""
+
+    name = "astar"
+    supports_optimal = True
+
+    def solve(self, task: Task, options: SolveOptions) -> SearchResult:
+        return run_planner(self.name, AstarSearch, task, options)
+
+
+class GbfsPlanner:
+    """Satisficing: lazy greedy best-first search with hFF, landmarks and preferred operators
+    (LAMA-style).  With ``SolveOptions(optimal=True)`` it runs A* instead (optimal plans)."""
+
+    name = "gbfs"
+    supports_optimal = True
+
+    def solve(self, task: Task, options: SolveOptions) -> SearchResult:
+        return run_planner(self.name, AstarSearch if options.optimal else LamaSearch, task, options)
