@@ -193,8 +193,14 @@ def test_statics_of_parameterless_actions_are_respected(example, ipc_corpus, tmp
 
 
 def test_timeout_and_unsolvable_statuses(example, blocks, ipc_corpus, tmp_path):
-    freecell = ipc_corpus / "freecell"
-    task = example.load_task(freecell / "domain.pddl", freecell / "probfreecell-2-1.pddl")
+    # reversing a 14-block tower: millions of states lie closer than the goal, BFS cannot finish
+    tower = tmp_path / "tower.pddl"
+    names = [f"b{i}" for i in range(14)]
+    tower.write_text(
+        f"(define (problem tower) (:domain blocks) (:objects {' '.join(names)}) (:init (clear b0) (handempty)"
+        + "".join(f" (on b{i} b{i + 1})" for i in range(13)) + " (ontable b13))"
+        + " (:goal (and" + "".join(f" (on b{i + 1} b{i})" for i in range(13)) + ")))")
+    task = example.load_task(blocks / "domain.pddl", tower)
     result = example.solve(task, planner="breadth-first", timeout_s=0.2)
     assert result.status is SolveStatus.TIMEOUT
     assert result.time_s < 1.0
