@@ -1,0 +1,134 @@
+"""The tasks an evaluation runs on: a suite built on the fly, or a folder ``sct suite build`` wrote.
+
+``--suite NAME`` builds the registered suite ``NAME`` with ``--seed`` and ``--n`` (default: the
+suite's size); ``--suite DIR`` (or ``DIR/suite.jsonl``) reads a built suite, its PDDL files
+included; ``--suite paper`` stands for the six suites of the paper's Table 1.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from sct_sdk.errors import SctError
+from sct_sdk.model import Domain, Task
+
+if TYPE_CHECKING:
+    from sct_sdk import Sct
+
+#: The suites of the paper's Table 1, in its column order.
+PAPER_SUITES = ("bw-classic", "bw-hard", "bw-align", "prepare-experiment", "reorganize-room", "machine-parts-assembly")
+
+
+@dataclass(frozen=True)
+class EvalTask:
+    """One task to put to the models, with what the tables group it by."""
+
+    id: str
+    suite: str
+    index: int
+    bucket: str
+    optimal_length: int
+    seed: int
+    task: Task
+
+
+def expand_suites(names: tuple[str, ...] | list[str]) -> list[str]:
+    """The ``--suite`` values with ``paper`` expanded, duplicates dropped, order kept."""
+    out: list[str] = []
+    for name in names:
+        for item in PAPER_SUITES if name == "paper" else (name,):
+            if item not in out:
+                out.append(item)
+    return out
+
+
+def load_tasks(sct: "Sct", source: str, n: int | None = None, seed: int = 0) -> list[EvalTask]:
+    """The tasks of ``source``: a suite folder (or its ``suite.jsonl``) or a registered suite name."""
+    check_suite_names(sct, [source])
+    folder = _folder(source)
+    return _from_folder(sct, folder, n) if folder is not None else _from_suite(sct, source, n, seed)
+
+
+def _folder(source: str) -> Path | None:
+    """The suite folder ``source`` names, when it names a path rather than a suite."""
+    path = Path(source)
+    if path.name == "suite.jsonl":
+        return path.parent
+    if path.is_dir() or "/" in source or "\\" in source:
+        return path
+    return None
+
+
+def _suites(sct: "Sct") -> dict:
+    from sct_suites import Suite
+
+    return {s.name: s for s in sct.problem_samplers if isinstance(s, Suite)}
+
+
+def check_suite_names(sct: "Sct", sources: list[str]) -> None:
+    """Refuse an unknown suite or a folder without ``suite.jsonl`` before any work starts."""
+    known = _suites(sct)
+    for source in sources:
+        folder = _folder(source)
+        if folder is not None:
+            if not (folder / "suite.jsonl").is_file():
+                raise SctError(f"{source}: no such suite folder (it needs a suite.jsonl; build one with: "
+                               f"sct suite build NAME --out {folder})")
+        elif source not in known:
+            raise SctError(f"unknown suite '{source}' (available: {', '.join(sorted(known)) or 'none installed'}, "
+                           "paper, or a folder written by 'sct suite build')")
+
+
+def _from_suite(sct: "Sct", name: str, n: int | None, seed: int) -> list[EvalTask]:
+    suites = _suites(sct)
+    domains: dict[str, Domain] = {}
+    out = []
+    for st in suites[name].tasks(n, seed):
+        problem = st.task.problem
+        if problem.domain_name not in domains:
+            domains[problem.domain_name] = sct.domain_sources.get(problem.domain_name).load_domain()
+        out.append(EvalTask(st.id, st.suite, st.index, st.bucket, st.length, seed,
+                            Task(domains[problem.domain_name], problem)))
+    return out
+
+
+def _from_folder(sct: "Sct", folder: Path, n: int | None) -> list[EvalTask]:
+    jsonl = folder / "suite.jsonl"
+    try:
+        lines = jsonl.read_text(encoding="utf-8").splitlines()
+    except OSError as exc:
+        raise SctError(f"{jsonl}: cannot read: {exc.strerror}") from None
+    rows = []
+    for number, line in enumerate(lines, 1):
+        if line.strip():
+            try:
+                rows.append(json.loads(line))
+            except ValueError:
+                raise SctError(f"{jsonl}:{number}: not a JSON row") from None
+    rows.sort(key=lambda r: r.get("index", 0))
+    if n is not None:
+        rows = rows[:n]
+    domains: dict[str, Domain] = {}
+    out = []
+    for row in rows:
+        try:
+            domain_file, problem_file = folder / row["domain_file"], folder / row["problem_file"]
+            if row["domain_file"] not in domains:
+                domains[row["domain_file"]] = sct.parse_domain(_read(domain_file), str(domain_file))
+            domain = domains[row["domain_file"]]
+            problem = sct.parse_problem(_read(problem_file), domain, str(problem_file))
+            out.append(EvalTask(row["id"], row["suite"], int(row["index"]), row["bucket"], int(row["optimal_length"]),
+                                int(row.get("seed", 0)), Task(domain, problem)))
+        except KeyError as exc:
+            raise SctError(f"{jsonl}: row {row.get('id', '?')} lacks the field {exc}") from None
+    return out
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None

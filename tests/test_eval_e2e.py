@@ -1,0 +1,102 @@
+"""``sct eval`` through the real model plugins: a tiny local Hugging Face model, in-process and
+behind ``sct serve`` reached through litellm, and litellm's checks of bad model strings.
+
+The tiny model is randomly initialised, so nearly every answer is a failure; what matters is
+that every call is made, scored with its category, and the run completes.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from sct_sdk import Sct
+from sct_sdk.prompts import evaluation_messages
+
+from sct_cli.main import cli
+
+from sct_eval import FAILURE_CATEGORIES
+from sct_eval.sources import load_tasks
+
+pytest.importorskip("sct_hf")
+pytest.importorskip("sct_litellm")
+
+
+@pytest.fixture(scope="module")
+def tiny_model(tmp_path_factory) -> Path:
+    """A 1-layer Llama-config model whose word-level tokenizer knows the bw-classic prompts."""
+    from sct_hf import build_tiny_model
+
+    sct = Sct()
+    texts = [m["content"] for t in load_tasks(sct, "bw-classic", 4) for m in evaluation_messages(t.task)]
+    out = tmp_path_factory.mktemp("models") / "tiny-planner"
+    return build_tiny_model(out, [*texts, "<FINAL> [[pick-up, 1, 2, 0]] </FINAL>"], hidden_size=32, num_layers=1,
+                            num_heads=2, max_position_embeddings=2048)
+
+
+def _check_completed_run(data: dict, n: int) -> None:
+    run = data["runs"][0]
+    overall = run["overall"]
+    assert overall["n"] == n
+    assert overall["successes"] + sum(overall["failures"].values()) == n
+    assert set(overall["failures"]) == set(FAILURE_CATEGORIES)
+    assert overall["mean_completion_tokens"] is not None and 0 < overall["mean_completion_tokens"] <= 12
+
+
+def test_a_local_model_directory_is_evaluated_in_process(tiny_model: Path, tmp_path: Path):
+    result = CliRunner().invoke(cli, ["eval", "--model", str(tiny_model), "--suite", "bw-classic", "--n", "3",
+                                      "--max-tokens", "12", "--out", str(tmp_path), "--json", "--no-plot"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    _check_completed_run(data, 3)
+    assert data["runs"][0]["overall"]["failures"]["model-error"] == 0
+    records = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
+    assert all(r["model_name"] == "tiny-planner" and r["finish_reason"] in ("stop", "length") for r in records)
+
+
+def test_a_served_model_is_evaluated_through_litellm(tiny_model: Path, tmp_path: Path):
+    exe = Path(sys.executable).with_name("sct")
+    server = subprocess.Popen([str(exe), "serve", str(tiny_model), "--port", "0"], stderr=subprocess.PIPE, text=True)
+    try:
+        url = None
+        deadline = time.monotonic() + 120
+        while url is None and time.monotonic() < deadline:
+            line = server.stderr.readline()
+            if not line and server.poll() is not None:
+                break
+            found = re.search(r"api_base='(http://[^']+)'", line)
+            url = found.group(1) if found else None
+        assert url, "sct serve did not start"
+        spec = f"openai/tiny-planner@{url}"
+        result = CliRunner().invoke(cli, ["eval", "--model", spec, "--suite", "bw-classic", "--n", "3",
+                                          "--max-tokens", "12", "--out", str(tmp_path), "--json", "--no-plot",
+                                          "--concurrency", "2"])
+        assert result.exit_code == 0, result.output
+        data = json.loads(result.stdout)
+        _check_completed_run(data, 3)
+        assert data["runs"][0]["label"] == spec and data["runs"][0]["overall"]["failures"]["model-error"] == 0
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
+@pytest.mark.parametrize("spec, env, message", [
+    ("openai/gpt-4o", {"OPENAI_API_KEY": None}, "error: model 'openai/gpt-4o': set OPENAI_API_KEY in the environment"),
+    ("openai/tiny@http://127.0.0.1:9/v1", {}, "error: model 'openai/tiny': cannot reach the server at "
+                                              "http://127.0.0.1:9/v1"),
+    ("nosuchprovider/xyz", {}, "error: model 'nosuchprovider/xyz': litellm cannot tell which provider serves it"),
+])
+def test_bad_model_strings_stop_before_any_work_with_exit_2(spec, env, message, tmp_path: Path, monkeypatch):
+    for name, value in env.items():
+        monkeypatch.delenv(name, raising=False) if value is None else monkeypatch.setenv(name, value)
+    result = CliRunner().invoke(cli, ["eval", "--model", spec, "--suite", "bw-classic", "--out", str(tmp_path)])
+    assert result.exit_code == 2
+    assert result.stderr.startswith(message) and result.stderr.count("\n") == 1
+    assert not (tmp_path / "results.jsonl").exists()
