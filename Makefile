@@ -11,10 +11,10 @@ export LITELLM_LOCAL_MODEL_COST_MAP := True
 
 setup: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e ".[test,peers,data]"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf]"
 	touch $@
 
 # The main job: parse, ground, solve and validate the IPC conformance corpus.

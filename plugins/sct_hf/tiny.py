@@ -1,0 +1,123 @@
+"""Build a small Hugging Face causal LM from scratch: a Llama config and a tokenizer trained on text.
+
+No weights are downloaded.  The result is an ordinary ``save_pretrained`` model directory
+(config, safetensors weights, tokenizer with a chat template) that loads through the same
+``AutoModelForCausalLM`` / ``AutoTokenizer`` path as a hub model.  Tests, the local server and
+training code all start from it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable, Literal
+
+#: role markers and control tokens; each is one token in every tokenizer built here.
+PAD, UNK, BOS, EOS = "<pad>", "<unk>", "<s>", "</s>"
+ROLE_TOKENS = ("<|system|>", "<|user|>", "<|assistant|>", "<|tool|>")
+SPECIAL_TOKENS = (PAD, UNK, BOS, EOS, *ROLE_TOKENS)
+
+#: a chat template in the common "role marker, content, end-of-turn" shape; tools are listed in a
+#: system turn and tool calls written as Hermes-style ``<tool_call>`` blocks (what sct_hf parses).
+CHAT_TEMPLATE = (
+    "{% if tools %}{{ '<|system|>\\nTools you may call, one <tool_call>{\"name\": ..., \"arguments\": {...}}"
+    "</tool_call> each:\\n' }}{% for tool in tools %}{{ tool | tojson }}{{ '\\n' }}{% endfor %}"
+    "{{ '</s>\\n' }}{% endif %}"
+    "{% for message in messages %}"
+    "{{ '<|' + message['role'] + '|>\\n' + (message['content'] or '') }}"
+    "{% for call in message.get('tool_calls') or [] %}"
+    "{{ '<tool_call>' + {'name': call['function']['name'], 'arguments': call['function']['arguments']} | tojson"
+    " + '</tool_call>' }}"
+    "{% endfor %}"
+    "{{ '</s>\\n' }}"
+    "{% endfor %}"
+    "{% if add_generation_prompt %}{{ '<|assistant|>\\n' }}{% endif %}"
+)
+
+#: word-level pieces: runs of letters/digits/underscore/hyphen, or any single other non-space.
+WORD_PATTERN = r"[\w\-]+|[^\w\s]"
+
+
+def train_tokenizer(
+    texts: Iterable[str], kind: Literal["word", "bpe"] = "word", vocab_size: int = 4096
+) -> "PreTrainedTokenizerFast":  # noqa: F821 - transformers is imported lazily
+    """A fast tokenizer trained on ``texts``, with sct's special tokens and chat template.
+
+    ``word``: one token per word or punctuation mark (small vocabularies such as PDDL names);
+    ``bpe``: byte-level BPE that can encode any text.
+    """
+    from tokenizers import Regex, Tokenizer, decoders, models, pre_tokenizers, trainers
+    from transformers import PreTrainedTokenizerFast
+
+    texts = list(texts)
+    if kind == "word":
+        tokenizer = Tokenizer(models.WordLevel(unk_token=UNK))
+        tokenizer.pre_tokenizer = pre_tokenizers.Sequence(
+            [pre_tokenizers.WhitespaceSplit(), pre_tokenizers.Split(Regex(WORD_PATTERN), behavior="isolated")]
+        )
+        tokenizer.decoder = decoders.WordPiece(prefix="##", cleanup=False)  # joins words with spaces
+        trainer = trainers.WordLevelTrainer(vocab_size=vocab_size, special_tokens=list(SPECIAL_TOKENS))
+    elif kind == "bpe":
+        tokenizer = Tokenizer(models.BPE(unk_token=None))
+        tokenizer.pre_tokenizer = pre_tokenizers.ByteLevel(add_prefix_space=False)
+        tokenizer.decoder = decoders.ByteLevel()
+        trainer = trainers.BpeTrainer(
+            vocab_size=vocab_size,
+            special_tokens=list(SPECIAL_TOKENS),
+            initial_alphabet=pre_tokenizers.ByteLevel.alphabet(),
+        )
+    else:
+        raise ValueError(f"tokenizer kind must be 'word' or 'bpe', got {kind!r}")
+    tokenizer.train_from_iterator(texts, trainer=trainer)
+    wrapped = PreTrainedTokenizerFast(
+        tokenizer_object=tokenizer, bos_token=BOS, eos_token=EOS, pad_token=PAD, unk_token=UNK,
+        additional_special_tokens=list(ROLE_TOKENS),
+    )
+    wrapped.chat_template = CHAT_TEMPLATE
+    return wrapped
+
+
+def build_tiny_model(
+    out_dir: str | Path,
+    texts: Iterable[str],
+    *,
+    tokenizer: Literal["word", "bpe"] = "word",
+    vocab_size: int = 4096,
+    hidden_size: int = 64,
+    num_layers: int = 2,
+    num_heads: int = 4,
+    intermediate_size: int | None = None,
+    max_position_embeddings: int = 1024,
+    seed: int = 0,
+) -> Path:
+    """Create a randomly initialised Llama-config model and its tokenizer in ``out_dir``.
+
+    The tokenizer is trained on ``texts``; the model's vocabulary is the tokenizer's.  Returns
+    the directory, ready for ``AutoModelForCausalLM.from_pretrained`` (or ``sct serve``).
+    """
+    import torch
+    from transformers import GenerationConfig, LlamaConfig, LlamaForCausalLM
+
+    out = Path(out_dir)
+    tok = train_tokenizer(texts, tokenizer, vocab_size)
+    config = LlamaConfig(
+        vocab_size=len(tok),
+        hidden_size=hidden_size,
+        intermediate_size=intermediate_size or 4 * hidden_size,
+        num_hidden_layers=num_layers,
+        num_attention_heads=num_heads,
+        num_key_value_heads=num_heads,
+        max_position_embeddings=max_position_embeddings,
+        bos_token_id=tok.bos_token_id,
+        eos_token_id=tok.eos_token_id,
+        pad_token_id=tok.pad_token_id,
+        tie_word_embeddings=True,
+    )
+    torch.manual_seed(seed)
+    model = LlamaForCausalLM(config)
+    model.generation_config = GenerationConfig(
+        bos_token_id=tok.bos_token_id, eos_token_id=tok.eos_token_id, pad_token_id=tok.pad_token_id
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    model.save_pretrained(out)
+    tok.save_pretrained(out)
+    return out
