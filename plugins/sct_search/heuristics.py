@@ -6,6 +6,10 @@ The per-call state is a few list copies (C speed) plus the atoms actually reache
 exploration stops as soon as every goal atom is reached.  Operators with the same relaxed
 preconditions and effects are explored once.
 
+``ff`` and the first-achiever exploration of the landmarks run in the C extension
+``_relaxed`` when it is built (see :mod:`.native`), with results identical to this module's
+Python code, which is the fallback.
+
 Atoms that occur negated (in a negative precondition or goal) get a complementary "not"
 fact, true where the atom is false and added by the operators that delete the atom, as
 Fast Downward's translator does; negative goals and preconditions are then relaxed like
@@ -18,6 +22,8 @@ import heapq
 import math
 
 from sct_sdk.grounding import CompiledTask
+
+from .native import relaxed_module
 
 INFINITY = math.inf
 #: the integer distance of a fact not reached (yet) in hFF's exploration
@@ -64,7 +70,10 @@ class RelaxedExploration:
     def __init__(self, task: CompiledTask):
         self.task = task
         n = len(task.atoms)
-        negated = sorted(set(_bits(task.goal_neg)).union(*(_bits(m) for m in task.neg)))
+        negated_mask = task.goal_neg
+        for mask in task.neg:
+            negated_mask |= mask
+        negated = _bits(negated_mask)
         not_fact = {a: n + k for k, a in enumerate(negated)}
         #: (bit of the atom, index of its "not" fact)
         self.negated = [(1 << a, not_fact[a]) for a in negated]
@@ -78,8 +87,11 @@ class RelaxedExploration:
         self.members: list[list[int]] = []
         index: dict[tuple, int] = {}
         for o, p in enumerate(task.pre_atoms):
-            pre = p + tuple(not_fact[a] for a in _bits(task.neg[o]))
-            add = task.add_atoms[o] + tuple(not_fact[d] for d in _bits(task.delete[o]) if d in not_fact)
+            pre, add = p, task.add_atoms[o]
+            if task.neg[o]:
+                pre += tuple(not_fact[a] for a in _bits(task.neg[o]))
+            if task.delete[o] & negated_mask:
+                add += tuple(not_fact[d] for d in _bits(task.delete[o] & negated_mask))
             key = (frozenset(pre), frozenset(add))
             r = index.get(key)
             if r is None:
@@ -116,6 +128,10 @@ class RelaxedExploration:
         self.evaluations = 0
         #: after :meth:`ff`: the operators of the relaxed plan that apply in the evaluated state.
         self.preferred: list[int] = []
+        native = relaxed_module()
+        #: the C extension's exploration over the same relaxed operators; None: pure Python
+        self.native = None if native is None else native.Exploration(
+            n, [(a, not_fact[a]) for a in negated], self.pre, self.add, self.members, self.goal_facts)
 
     def facts(self, state: int) -> list[int]:
         """The relaxed facts true in ``state``: its atoms and the "not" facts of false atoms."""
@@ -130,6 +146,12 @@ class RelaxedExploration:
         a bucket queue: integer costs need no heap.
         """
         self.evaluations += 1
+        if self.native is not None:
+            h, self.preferred = self.native.ff(state.to_bytes(self._list_bits.n_bytes, "little"))
+            return h
+        return self._ff_python(state)
+
+    def _ff_python(self, state: int) -> float:
         self.preferred = []
         if self.task.is_goal(state):
             return 0

@@ -30,6 +30,8 @@ def _first_achievers(relaxed: RelaxedExploration, init_facts: list[int], fact: i
     The exploration never fires an operator adding ``fact`` and stops as soon as every
     achiever has all its preconditions.
     """
+    if relaxed.native is not None:
+        return relaxed.native.first_achievers(init_facts, fact, achievers)
     reached = [False] * len(relaxed.required_by)
     unsat = [len(p) for p in relaxed.pre]
     waiting = sum(1 for o in achievers if unsat[o])
@@ -116,11 +118,46 @@ def find_landmarks(task: CompiledTask, relaxed: RelaxedExploration) -> Landmarks
                      {negated_atom[f]: split(ps) for f, ps in found.items() if f >= n})
 
 
+class _ParentUnion:
+    """The union of the parent masks of a set of landmarks, taken a byte of the set at a time.
+
+    Each row (byte position) maps a byte value to its landmarks' union, filled on first use.
+    """
+
+    def __init__(self, parents: dict[int, tuple[int, int]], width: int):
+        self.parents = parents
+        self.n_bytes = max(1, (width + 7) // 8)
+        self.rows: list[dict[int, tuple[int, int]]] = [{} for _ in range(self.n_bytes)]
+
+    def __call__(self, landmarks: int) -> tuple[int, int]:
+        atoms = negs = 0
+        rows = self.rows
+        for j, b in enumerate(landmarks.to_bytes(self.n_bytes, "little")):
+            if b:
+                union = rows[j].get(b)
+                if union is None:
+                    union = rows[j][b] = self._union(8 * j, b)
+                atoms |= union[0]
+                negs |= union[1]
+        return atoms, negs
+
+    def _union(self, first_bit: int, byte: int) -> tuple[int, int]:
+        atoms = negs = 0
+        for i in range(8):
+            if byte >> i & 1:
+                pa, pn = self.parents[first_bit + i]
+                atoms |= pa
+                negs |= pn
+        return atoms, negs
+
+
 class LandmarkCount:
     """hLM over accepted-landmark pairs ``(atoms, negated)`` carried along search paths."""
 
     def __init__(self, landmarks: Landmarks):
         self.lm = landmarks
+        self._atom_parents = _ParentUnion(landmarks.parents_of_atom, landmarks.atoms.bit_length())
+        self._negated_parents = _ParentUnion(landmarks.parents_of_negated, landmarks.negated.bit_length())
 
     def accept(self, parent: tuple[int, int] | None, state: int) -> tuple[int, int]:
         """The landmarks accepted in ``state``: the parent's plus those true now."""
@@ -132,15 +169,11 @@ class LandmarkCount:
         lm = self.lm
         acc_atoms, acc_negs = accepted
         open_atoms, open_negs = lm.atoms & ~acc_atoms, lm.negated & ~acc_negs
-        need_atoms = lm.goal_atoms & ~state
-        need_negs = lm.goal_negated & state
-        for bits, parents in ((open_atoms, lm.parents_of_atom), (open_negs, lm.parents_of_negated)):
-            while bits:
-                low = bits & -bits
-                pa, pn = parents[low.bit_length() - 1]
-                need_atoms |= pa & ~state
-                need_negs |= pn & state
-                bits ^= low
+        # needed again: false goals and false parents of landmarks not yet accepted
+        atoms_a, negs_a = self._atom_parents(open_atoms)
+        atoms_n, negs_n = self._negated_parents(open_negs)
+        need_atoms = (lm.goal_atoms | atoms_a | atoms_n) & ~state
+        need_negs = (lm.goal_negated | negs_a | negs_n) & state
         again = (need_atoms & acc_atoms).bit_count() + (need_negs & acc_negs).bit_count()
         return open_atoms.bit_count() + open_negs.bit_count() + again
 

@@ -28,11 +28,10 @@ def lazy_gbfs(task: CompiledTask, successors: SuccessorGenerator, h: RelaxedExpl
     """Search from ``task.init``; ``rank`` (operator -> position) reorders successors for ties."""
     space = SearchSpace()
     space.add(task.init, -1, -1)
-    # queue order as LAMA's: [ff, lm, preferred ff, preferred lm]; ``uses_lm`` picks the key
+    # queue order as LAMA's: [ff, lm, preferred ff, preferred lm]; queue q has key q % n_heuristics
     n_heuristics = 2 if landmarks is not None else 1
     queues: list[list] = [[] for _ in range(2 * n_heuristics)]
-    uses_lm = [q % n_heuristics == 1 for q in range(len(queues))]
-    is_preferred = [q >= n_heuristics for q in range(len(queues))]
+    plain, boosted = queues[:n_heuristics], queues[n_heuristics:]
     priority = [0] * len(queues)
     best = [INFINITY, INFINITY]
     accepted = [landmarks.accept(None, task.init)] if landmarks is not None else None
@@ -54,7 +53,7 @@ def lazy_gbfs(task: CompiledTask, successors: SuccessorGenerator, h: RelaxedExpl
             if rank is not None:
                 ops.sort(key=rank.__getitem__)
             preferred = set(h.preferred)
-            keys = (value, 0)
+            keys: tuple[float, ...] = (value,)
             if landmarks is not None:
                 lm_value = landmarks.value(accepted[sid], state)
                 preferred.update(landmarks.preferred(accepted[sid], task, ops))
@@ -65,15 +64,17 @@ def lazy_gbfs(task: CompiledTask, successors: SuccessorGenerator, h: RelaxedExpl
                 progress = value < best[0]
                 best[0] = min(best[0], value)
             if progress:
-                for q, pref in enumerate(is_preferred):
-                    if pref:
-                        priority[q] -= BOOST
+                for q in range(n_heuristics, len(queues)):
+                    priority[q] -= BOOST
             expanded += 1
+            plain_keyed, boosted_keyed = list(zip(keys, plain)), list(zip(keys, boosted))
             for op in ops:
                 counter += 1
-                for q, queue in enumerate(queues):
-                    if not is_preferred[q] or op in preferred:
-                        heappush(queue, (keys[uses_lm[q]], counter, sid, op))
+                for key, queue in plain_keyed:
+                    heappush(queue, (key, counter, sid, op))
+                if op in preferred:
+                    for key, queue in boosted_keyed:
+                        heappush(queue, (key, counter, sid, op))
             generated += len(ops)
         # pop the next (parent, operator) whose successor is new
         while True:
