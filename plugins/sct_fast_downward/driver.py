@@ -37,7 +37,7 @@ class DriverRun:
 def driver_script() -> Path:
     """The ``fast-downward.py`` driver shipped in the up-fast-downward wheel."""
     try:
-        import up_fast_downward  # noqa: PLC0415 - optional dependency, imported on use
+        import up_fast_downward  # optional dependency (the fd extra), imported on use
     except ImportError:
         raise SctError(INSTALL_HINT) from None
     script = Path(up_fast_downward.__file__).parent / "downward" / "fast-downward.py"

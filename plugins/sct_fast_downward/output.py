@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import re
-from typing import Mapping
+from collections.abc import Mapping
 
 from sct_sdk.model import Plan, Step
 from sct_sdk.planners import SolveStatus
@@ -28,16 +28,16 @@ _INT_FIGURES = {
     "expanded": re.compile(r"\] Expanded (\d+) state"),
     "generated": re.compile(r"\] Generated (\d+) state"),
     "evaluated": re.compile(r"\] Evaluated (\d+) state"),
-    "translator_operators": re.compile(r"^Translator operators: (\d+)", re.M),
-    "translator_variables": re.compile(r"^Translator variables: (\d+)", re.M),
+    "translator_operators": re.compile(r"^Translator operators: (\d+)", re.MULTILINE),
+    "translator_variables": re.compile(r"^Translator variables: (\d+)", re.MULTILINE),
 }
 _FLOAT_FIGURES = {
-    "translate_s": re.compile(r"^Done! \[[\d.]+s CPU, ([\d.]+)s wall-clock\]", re.M),
+    "translate_s": re.compile(r"^Done! \[[\d.]+s CPU, ([\d.]+)s wall-clock\]", re.MULTILINE),
     "search_s": re.compile(r"\] Search time: ([\d.]+)s"),
     "search_total_s": re.compile(r"\] Total time: ([\d.]+)s"),
-    "peak_memory_kb": re.compile(r"^Peak memory: (\d+) KB", re.M),
+    "peak_memory_kb": re.compile(r"^Peak memory: (\d+) KB", re.MULTILINE),
 }
-_COST = re.compile(r"^;\s*cost\s*=\s*([\d.]+)", re.M)
+_COST = re.compile(r"^;\s*cost\s*=\s*([\d.]+)", re.MULTILINE)
 
 
 #: What a component prints when it dies of the memory limit without its own exit code.

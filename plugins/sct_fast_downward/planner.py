@@ -5,7 +5,6 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from sct_pddl.writer import write_domain, write_problem
 from sct_sdk.errors import SctError
 from sct_sdk.model import Task
 from sct_sdk.planners import SearchResult, SolveOptions, SolveStatus
@@ -26,6 +25,8 @@ class FastDownwardPlanner:
 
     def solve(self, task: Task, options: SolveOptions) -> SearchResult:
         _refuse_unsupported(options)
+        from sct_pddl.writer import write_domain, write_problem  # on use: keeps plugin loading light
+
         with tempfile.TemporaryDirectory(prefix="sct-fd-") as workdir:
             run = run_driver(
                 Path(workdir), write_domain(task.domain), write_problem(task.problem, task.domain),
@@ -50,8 +51,8 @@ def _result(task: Task, options: SolveOptions, run: DriverRun) -> SearchResult:
         "exit_code": run.exit_code,
         **figures,
     }
-    common = dict(planner="fast-downward", expanded=int(figures.get("expanded", 0)),
-                  generated=int(figures.get("generated", 0)), time_s=run.wall_s, stats=stats)
+    common = {"planner": "fast-downward", "expanded": int(figures.get("expanded", 0)),
+              "generated": int(figures.get("generated", 0)), "time_s": run.wall_s, "stats": stats}
     if status is SolveStatus.SOLVED:
         if run.plan_text is None:
             return SearchResult(SolveStatus.ERROR, message="Fast Downward reported success but wrote no plan", **common)
