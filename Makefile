@@ -14,7 +14,7 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf]"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray]"
 	touch $@
 
 # The main job: parse, ground, solve and validate the IPC conformance corpus.

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterable, Iterator
 
 
 class ResultLog:
@@ -52,9 +52,27 @@ class ResultLog:
         key = str(record["id"])
         if key in self.records:
             raise ValueError(f"record {key!r} is already in {self.path}")
+        self._write([record])
+
+    def extend(self, records: Iterable[dict[str, Any]]) -> None:
+        """Write a work unit's records with one write and one fsync.
+
+        Records whose ``id`` is already logged are skipped, so a work unit that ran twice
+        (once before a crash, once after) leaves each record once.
+        """
+        new: dict[str, dict[str, Any]] = {}
+        for record in records:
+            key = str(record["id"])
+            if key not in self.records:
+                new.setdefault(key, record)
+        if new:
+            self._write(list(new.values()))
+
+    def _write(self, records: list[dict[str, Any]]) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         with open(self.path, "a", encoding="utf-8") as f:
-            f.write(json.dumps(record, sort_keys=True) + "\n")
+            f.write("".join(json.dumps(r, sort_keys=True) + "\n" for r in records))
             f.flush()
             os.fsync(f.fileno())
-        self.records[key] = record
+        for record in records:
+            self.records[str(record["id"])] = record

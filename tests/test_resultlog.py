@@ -34,3 +34,13 @@ def test_duplicate_ids_are_refused(tmp_path):
     log.append({"id": 1})
     with pytest.raises(ValueError, match="already"):
         log.append({"id": "1"})
+
+
+def test_extend_writes_a_batch_once_and_skips_logged_ids(tmp_path):
+    path = tmp_path / "log.jsonl"
+    log = ResultLog(path)
+    log.append({"id": "a", "x": 1})
+    log.extend([{"id": "a", "x": 9}, {"id": "b", "x": 2}, {"id": "b", "x": 3}, {"id": "c", "x": 4}])
+    again = ResultLog(path)
+    assert [(r["id"], r["x"]) for r in again] == [("a", 1), ("b", 2), ("c", 4)]
+    assert len(path.read_text().splitlines()) == 3

@@ -1,0 +1,129 @@
+"""``DatasetBuilder``: runs the work units of a build in parallel and resumes after a crash.
+
+Every record a unit returns is appended to ``log.jsonl`` (a ``ResultLog``) as soon as the
+unit finishes.  What the dataset holds is a pure function of those records:
+
+1. the keys of the evaluation suites' tasks are collected;
+2. the draws are accepted in a fixed order (entries in mix order, then task index): task
+   ``i`` takes its first draw (attempt 0, 1, ...) whose problem equals no evaluation task and
+   no problem accepted before it, so no problem appears twice in the dataset, across splits,
+   or in an evaluation suite;
+3. each accepted draw becomes a row.
+
+A build killed at any moment and started again reruns only the units whose records are
+missing, and ends with the same rows, each exactly once.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from sct_sdk.errors import SctError
+from sct_sdk.resultlog import ResultLog
+
+from .config import BuildConfig
+from .mix import Mix
+from .units import context_for, entry_suite, example_id, registered_suite
+
+Progress = Callable[[str, int, int], None]
+
+
+def exclusions(ctx, mix: Mix) -> list[tuple[str, int, int]]:
+    """(suite, seed, number of tasks) of every evaluation suite the problems must not repeat."""
+    from sct_suites import Suite
+
+    if mix.exclude is not None:
+        return [(name, seed, registered_suite(ctx.sct, name).default_n) for name, seed in mix.exclude]
+    domains = set(ctx.domains)
+    out = []
+    for suite in ctx.sct.problem_samplers:
+        if isinstance(suite, Suite) and {f.removesuffix(".pddl") for f in suite.domain_files} & domains:
+            out.append((suite.name, 0, suite.default_n))
+    return sorted(out)
+
+
+@dataclass
+class BuildResult:
+    """The rows of a finished build (in dataset order) and what it did."""
+
+    out: Path
+    rows: list[dict]
+    rejected: list[dict]
+    resumed: int
+    rerolled: int
+    files: dict[str, str]
+
+
+class DatasetBuilder:
+    """Builds ``config`` into the folder ``out`` with ``executor`` (see ``executors``)."""
+
+    def __init__(self, config: BuildConfig, out: str | Path, executor=None, progress: Progress | None = None,
+                 plot: bool = True):
+        from .executors import InlineExecutor
+
+        self.config = config
+        self.out = Path(out)
+        self.executor = executor or InlineExecutor()
+        self.progress = progress or (lambda stage, done, total: None)
+        self.config_json = config.to_json()
+        self.plot = plot
+
+    def _check_manifest(self) -> None:
+        path = self.out / "data.json"
+        manifest = {"config": self.config_json}
+        if path.exists():
+            try:
+                old = json.loads(path.read_text(encoding="utf-8"))
+            except ValueError:
+                raise SctError(f"{path}: not a dataset manifest (remove it or choose another --out)") from None
+            if old != json.loads(json.dumps(manifest)):
+                raise SctError(f"{self.out} holds a build with other options; choose another --out or the same options")
+        else:
+            self.out.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+
+    def preflight(self):
+        """Load everything the workers need and check the request (``SctError`` on bad input)."""
+        ctx = context_for(self.config)  # workers forked from here inherit it
+        for entry in self.config.mix.entries:
+            _ = entry.effective_weights  # raises when no weighted bucket is reachable
+            try:
+                for index in range(sum(entry.weights)):
+                    entry_suite(ctx, entry, index, 0)  # raises on a length range no family reaches
+            except SctError as exc:
+                reason = str(exc).split(": ", 1)[-1]
+                raise SctError(f"mix entry '{entry.name}': impossible length target: {reason}") from None
+        return ctx
+
+    def build(self) -> BuildResult:
+        from .schedule import BuildRun
+
+        ctx = self.preflight()
+        self._check_manifest()
+        log = ResultLog(self.out / "log.jsonl")
+        resumed = len(log)
+        run = BuildRun(self.config, self.config_json, log, exclusions(ctx, self.config.mix), self.executor,
+                       self.progress)
+        return self._result(log, run.run(), resumed)
+
+    def _result(self, log: ResultLog, accepted: list[dict], resumed: int) -> BuildResult:
+        from .output import ordered_row, write_outputs
+
+        rows, rejected = [], []
+        splits = {e.name: self.config.mix.split_of(e) for e in self.config.mix.entries}
+        for record in accepted:
+            example = log.records[example_id(record["entry"], record["index"])]
+            if example["attempt"] != record["attempt"]:
+                raise SctError(f"{self.out / 'log.jsonl'}: the row of {record['entry']} task {record['index']} was "
+                               "made from another draw than this build accepts; the log belongs to another build")
+            if example["status"] != "ok":
+                rejected.append(example)
+                continue
+            rows.append(ordered_row({**example["row"], "split": splits[record["entry"]][record["index"]]}))
+        rerolled = sum(r["attempt"] for r in accepted)
+        files = write_outputs(self.out, rows, self.plot)
+        return BuildResult(self.out, rows, rejected, resumed, rerolled, files)
+

@@ -1,0 +1,261 @@
+"""The work units of a build and the worker-side code that runs them.
+
+Three kinds, each a pure function of the build config and the unit (so a unit that ran twice,
+e.g. before and after a crash, gives the same records):
+
+- ``keys``: the canonical keys of tasks of an evaluation suite (no problem may repeat one);
+- ``sample``: draw task ``index`` of a mix entry, draw number ``attempt`` (a new attempt is
+  asked for when a draw duplicates another problem or an evaluation task);
+- ``example``: turn an accepted draw into a dataset row (plan choice, CoT, chat messages).
+
+``run_unit(config, unit)`` is what a worker process (or a Ray task) calls; it keeps one
+context per config in the process, so domains are parsed and plugins loaded once.
+"""
+
+from __future__ import annotations
+
+import importlib
+import random
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from sct_sdk.errors import SctError
+from sct_sdk.model import Domain, Plan, Task
+
+from .config import BuildConfig
+from .mix import MixEntry, task_id
+from .problems import (
+    plan_from_json,
+    plan_to_json,
+    problem_from_json,
+    problem_key,
+    problem_to_json,
+)
+from .traces import PlanTracer
+
+#: the CoT writers that read a search trace (the others get none).
+TRACED_WRITERS = ("symbolic", "symbol-only")
+
+Unit = tuple  # ("keys", suite, seed, indices) | ("sample", entry, [(index, attempt)]) | ("example", records)
+
+
+def sample_id(entry: str, index: int, attempt: int) -> str:
+    return f"sample/{entry}/{index}/{attempt}"
+
+
+def example_id(entry: str, index: int) -> str:
+    return f"example/{entry}/{index}"
+
+
+def keys_id(suite: str, seed: int, index: int) -> str:
+    return f"keys/{suite}/{seed}/{index}"
+
+
+@dataclass
+class WorkerContext:
+    """Everything a worker builds once per config: plugins, domains, families, the CoT writer."""
+
+    config: BuildConfig
+    sct: Any = None
+    domains: dict[str, Domain] = field(default_factory=dict)
+    families: dict[str, tuple] = field(default_factory=dict)
+    writer: Any = None
+    untraced: set = field(default_factory=set)
+    tracer: PlanTracer = field(default_factory=PlanTracer)
+
+    @classmethod
+    def create(cls, config: BuildConfig) -> WorkerContext:
+        from sct_sdk import Sct, create_plugin_manager
+
+        extra = [importlib.import_module(name) for name in config.plugins]
+        ctx = cls(config, Sct(create_plugin_manager(plugins=extra)))
+        for entry in config.mix.entries:
+            ctx.families[entry.name] = ctx._families(entry)
+        ctx.writer = ctx._writer()
+        return ctx
+
+    def _families(self, entry: MixEntry) -> tuple:
+        if entry.walk is not None:
+            from .walk import RandomWalkFamily
+
+            walk = entry.walk
+            domain = self.sct.parse_domain(walk.domain_pddl, f"{entry.name}.pddl")
+            seeds = tuple(self.sct.parse_problem(text, domain, f"{entry.name}-seed{i}.pddl")
+                          for i, text in enumerate(walk.problems_pddl))
+            self.domains[domain.name] = domain
+            family = RandomWalkFamily(domain, seeds, min_length=entry.min_length, max_length=entry.max_length,
+                                      scramble=walk.scramble, goal=walk.goal, sct=self.sct)
+            family.check()
+            return (family,)
+        suite = registered_suite(self.sct, entry.suite)
+        for family in suite.families:
+            self.domain_of_file(family.domain_file)
+        return suite.families
+
+    def domain_of_file(self, filename: str) -> Domain:
+        from sct_suites.catalog import domain_text
+
+        name = filename.removesuffix(".pddl")
+        if name not in self.domains:
+            self.domains[name] = self.sct.parse_domain(domain_text(filename), f"sct_suites/domains/{filename}")
+        return self.domains[name]
+
+    def _writer(self):
+        cot = self.config.cot
+        if cot == "none":
+            return None
+        if cot == "llm":
+            from sct_cot import LlmCotWriter
+
+            return LlmCotWriter(model=self.config.model, sct=self.sct, seed=self.config.mix.seed)
+        return self.sct.cot_writers.get(cot)
+
+
+def registered_suite(sct, name: str | None):
+    """The registered ``Suite`` called ``name`` (``SctError`` naming the installed ones)."""
+    from sct_suites import Suite
+
+    suites = {s.name: s for s in sct.problem_samplers if isinstance(s, Suite)}
+    if name not in suites:
+        raise SctError(f"unknown suite '{name}' (available: {', '.join(sorted(suites)) or 'none installed'})")
+    return suites[name]
+
+
+_CONTEXTS: dict[str, WorkerContext] = {}
+
+
+def context_for(config: BuildConfig) -> WorkerContext:
+    key = config.fingerprint()
+    if key not in _CONTEXTS:
+        _CONTEXTS[key] = WorkerContext.create(config)
+    return _CONTEXTS[key]
+
+
+def run_unit(config_json: dict, unit: Unit) -> list[dict]:
+    """Run one work unit; returns its records (each with a unique ``id``)."""
+    ctx = context_for(BuildConfig.from_json(config_json))
+    kind = unit[0]
+    if kind == "keys":
+        return _keys(ctx, *unit[1:])
+    if kind == "sample":
+        return _samples(ctx, *unit[1:])
+    if kind == "example":
+        return [_example(ctx, record) for record in unit[1]]
+    raise ValueError(f"unknown work unit {kind!r}")
+
+
+# --- keys of evaluation suites ------------------------------------------------------------------
+def _keys(ctx: WorkerContext, suite_name: str, seed: int, indices: list[int]) -> list[dict]:
+    suite = registered_suite(ctx.sct, suite_name)
+    return [{"id": keys_id(suite_name, seed, i), "key": problem_key(suite.task(i, seed).task.problem)}
+            for i in indices]
+
+
+# --- drawing problems -----------------------------------------------------------------------------
+def entry_suite(ctx: WorkerContext, entry: MixEntry, index: int, attempt: int):
+    """The ``Suite`` that draws task ``index`` of ``entry`` at ``attempt``: the entry's families
+    (rotated by the attempt, so a family that keeps repeating itself yields to the next), its
+    length distribution, and a random stream of its own (named after mix, entry and attempt)."""
+    from sct_suites import Suite
+
+    families = ctx.families[entry.name]
+    k = attempt % len(families)
+    families = families[k:] + families[:k]
+    name = f"train/{ctx.config.mix.name}/{entry.name}/{attempt}"
+    if entry.distribution == "normal":
+        suite = Suite(name, entry.name, families, distribution="normal", mean=entry.mean, sd=entry.sd)
+        return suite.with_options(min_length=entry.min_length, max_length=entry.max_length)
+    suite = Suite(name, entry.name, families)
+    return suite.with_options(entry.min_length, entry.max_length, bucket=entry.bucket_label(index))
+
+
+def _samples(ctx: WorkerContext, entry_name: str, draws: list[tuple[int, int]]) -> list[dict]:
+    entry = ctx.config.mix.entry(entry_name)
+    out = []
+    for index, attempt in draws:
+        st = entry_suite(ctx, entry, index, attempt).task(index, ctx.config.mix.seed)
+        problem = st.task.problem
+        out.append({
+            "id": sample_id(entry_name, index, attempt), "entry": entry_name, "index": index, "attempt": attempt,
+            "family": st.task.family, "bucket": st.bucket, "optimal_length": st.length,
+            "certified_by": st.task.method, "key": problem_key(problem),
+            "problem": problem_to_json(problem), "plan": plan_to_json(st.task.plan),
+        })
+    return out
+
+
+# --- dataset rows -----------------------------------------------------------------------------------
+def _choose_plan(ctx: WorkerContext, task: Task, optimal: Plan, row_id: str):
+    """The target plan: the planner's (with its trace) for a ``suboptimal`` share of the problems
+    short enough for it, else the certified optimal plan."""
+    cfg = ctx.config
+    pick = random.Random(f"{cfg.mix.seed}/plan/{row_id}").random()
+    if pick >= cfg.suboptimal or len(optimal) >= cfg.planner_max_length:
+        return optimal, None, "optimal"
+    want_trace = cfg.cot in TRACED_WRITERS and cfg.planner not in ctx.untraced
+    try:
+        result = ctx.sct.solve(task, planner=cfg.planner, trace=want_trace, timeout_s=cfg.planner_timeout_s)
+    except SctError:
+        if not want_trace:
+            raise
+        ctx.untraced.add(cfg.planner)  # a planner that records no traces (e.g. Fast Downward)
+        result = ctx.sct.solve(task, planner=cfg.planner, timeout_s=cfg.planner_timeout_s)
+    if not result.solved:
+        return optimal, None, "optimal"
+    return result.plan, result.trace, "planner"
+
+
+def _assistant(ctx: WorkerContext, task: Task, plan: Plan, trace) -> str:
+    from sct_sdk.listformat import format_plan
+
+    if ctx.writer is None:
+        return f"<FINAL>{format_plan(plan)}</FINAL>"
+    if trace is None and ctx.config.cot in TRACED_WRITERS:
+        trace = ctx.tracer.trace(task, plan)
+    return ctx.writer.write(task, plan, trace)
+
+
+def _user_prompt(ctx: WorkerContext, task: Task) -> list[dict]:
+    from sct_sdk.prompts import GENERAL_REQUEST, evaluation_messages
+
+    if not ctx.config.rephrase:
+        return evaluation_messages(task)
+    from sct_cot import paraphrase_problem
+
+    setting = paraphrase_problem(task, seed=ctx.config.mix.seed)
+    return evaluation_messages(task, general_request=f"{setting} {GENERAL_REQUEST}")
+
+
+def _example(ctx: WorkerContext, record: dict) -> dict:
+    from sct_sdk.listformat import format_condition, format_plan, format_state
+
+    entry, index = record["entry"], record["index"]
+    row_id = task_id(entry, index)
+    problem = problem_from_json(record["problem"])
+    domain = ctx.domains[problem.domain_name]
+    problem = replace(problem, name=row_id)
+    task = Task(domain, problem)
+    optimal = plan_from_json(record["plan"])
+    plan, trace, source = _choose_plan(ctx, task, optimal, row_id)
+    verdict = ctx.sct.validate(task, plan)
+    if not verdict.success:
+        failure = verdict.first_failure.reason if verdict.first_failure else "the goal is not reached"
+        raise SctError(f"{row_id}: the {source} plan does not validate: {failure}")
+    base = {"id": example_id(entry, index), "attempt": record["attempt"]}
+    try:
+        assistant = _assistant(ctx, task, plan, trace)
+    except SctError as exc:
+        if ctx.config.cot != "llm":
+            raise
+        # every reply of the language model was rejected: the problem is left out, with the reason
+        return {**base, "status": "rejected", "reason": str(exc)}
+    messages = [*_user_prompt(ctx, task), {"role": "assistant", "content": assistant}]
+    row = {
+        "id": row_id, "suite": entry, "family": record["family"], "domain": problem.domain_name,
+        "bucket": record["bucket"], "optimal_length": record["optimal_length"],
+        "certified_by": record["certified_by"], "plan_length": len(plan), "plan_source": source,
+        "plan_optimal": len(plan) == record["optimal_length"], "init": format_state(problem.init),
+        "goal": format_condition(problem.goal), "plan": format_plan(plan),
+        "problem_pddl": ctx.sct.write_problem(problem, domain), "cot": ctx.config.cot, "messages": messages,
+    }
+    return {**base, "status": "ok", "row": row}
