@@ -17,9 +17,9 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray]"
 	touch $@
 
-# The main job: parse, ground, solve and validate the IPC conformance corpus.
+# The main job (scripts/demo.sh): corpus conformance, the evaluation suites, the training mix.
 demo: setup
-	$(BIN)/sct conformance $(CORPUS) --timeout 10 --out runs/conformance.jsonl
+	BIN=$(BIN) CORPUS=$(CORPUS) scripts/demo.sh
 
 test: setup
 	$(BIN)/python -m pytest -q

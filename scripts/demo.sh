@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The main job until `sct run` lands: the whole pipeline that exists, end to end.
+# 1. conformance: parse, ground, solve and validate every IPC corpus problem;
+# 2. the paper's six evaluation suites, with certified optimal plan lengths;
+# 3. the paper's training mix with symbolic chain-of-thought (JSONL + Parquet).
+# Every stage writes under runs/ as it goes and resumes from what is there.
+set -euo pipefail
+BIN=${BIN:-.venv/bin}
+CORPUS=${CORPUS:-../shared/corpus/ipc}
+OUT=${OUT:-runs}
+
+if [ -f "$CORPUS/manifest.json" ]; then
+  "$BIN/sct" conformance "$CORPUS" --timeout 10 --out "$OUT/conformance.jsonl"
+else
+  echo "no corpus at $CORPUS (set CORPUS=...): conformance skipped" >&2
+fi
+for suite in bw-classic bw-hard bw-align prepare-experiment reorganize-room machine-parts-assembly; do
+  "$BIN/sct" suite build "$suite" --out "$OUT/suites/$suite"
+done
+"$BIN/sct" data build --cot symbolic --out "$OUT/data/paper-mix"
