@@ -89,7 +89,7 @@ def _weights(text: str) -> tuple[int, ...]:
 @click.option("--sampler", type=click.Choice(["auto", "generator", "random-walk"]), default="auto", show_default=True,
               help="A plugin's domain-specific generator, or random walks from seed problems.")
 @click.option("--n", "n", type=click.IntRange(min=1), default=None,
-              help="Training problems [default: 5,807 for the paper mix, else 1,000].")
+              help="Training problems [default: 5,805 for the paper mix (its per-type counts; the paper says 5,807), else 1,000].")
 @click.option("--held-out", type=click.FloatRange(0, 1, max_open=True), default=None,
               help="Held-out share of all problems [default: the paper's counts, else 0.1].")
 @click.option("--cot", type=click.Choice(COT_CHOICES), default="symbolic", show_default=True,
