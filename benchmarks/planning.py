@@ -23,7 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import blocks_gen
+from sct_suites import random_blocks
 import peers
 from harness import (
     Measured,
@@ -74,7 +74,7 @@ def planning_rows(sct: Sct | None, workdir: Path, args) -> tuple[list[list[str]]
     fd_over_sct: dict[int, list[float]] = {}
     for n_blocks in args.sizes:
         for seed in range(args.seeds):
-            domain, problem = blocks_gen.write_problem(workdir, n_blocks, seed)
+            domain, problem = random_blocks.write_problem(workdir, n_blocks, seed)
             ours = measure_sct(sct, domain, problem, args) if sct else Measured(None, note="no sct planner")
             fd = median_of(args.repeat, partial(peers.fast_downward_process, domain, problem, args.timeout))
             pyperplan = median_of(args.repeat, partial(
@@ -107,7 +107,7 @@ def print_ratios(fd_over_sct: dict[int, list[float]]) -> None:
 
 def grounding_rows(sct: Sct, workdir: Path, args) -> list[list[str]]:
     """Grounding 20 blocks: sct's compile_task vs FD's translator and pyperplan's grounder."""
-    domain, problem = blocks_gen.write_problem(workdir, 20, 0)
+    domain, problem = random_blocks.write_problem(workdir, 20, 0)
     task = sct.load_task(domain, problem)
     rows = []
     try:
@@ -158,7 +158,7 @@ def main(argv: list[str] | None = None) -> None:
     has_gbfs = "gbfs" in sct.planners
     if has_gbfs:  # load the planner's lazy imports once, outside the timed children
         with tempfile.TemporaryDirectory() as warm:
-            sct_solve(sct, *blocks_gen.write_problem(Path(warm), 4, 0), 10)
+            sct_solve(sct, *random_blocks.write_problem(Path(warm), 4, 0), 10)
     else:
         console.print(f"[yellow]no 'gbfs' planner installed (planners: {sct.planners.names()}): peers only[/]")
     with tempfile.TemporaryDirectory(prefix="bench-blocks-") as tmp:

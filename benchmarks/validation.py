@@ -20,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import blocks_gen
+from sct_suites import random_blocks
 import peers
 from harness import fmt_s, print_table, ratio, time_call
 
@@ -33,7 +33,7 @@ N_BLOCKS = 14
 def forty_step_problem(workdir: Path) -> tuple[Path, Path, list[str]]:
     """The first seed whose FD lama-first plan has exactly 40 steps (deterministic)."""
     for seed in range(200):
-        domain, problem = blocks_gen.write_problem(workdir, N_BLOCKS, seed)
+        domain, problem = random_blocks.write_problem(workdir, N_BLOCKS, seed)
         fd = peers.fast_downward_process(domain, problem, 60)
         if fd.ok and len(fd.value) == PLAN_LENGTH:
             return domain, problem, fd.value

@@ -7,13 +7,23 @@ import random
 import time
 
 import pytest
+from sct_suites import random_blocks
 
 from sct_sdk import Sct
 from sct_sdk.grounding import SuccessorGenerator, compile_task
-from sct_sdk.model import ActionSchema, Atom, Condition, Domain, Parameter, Problem, Step, Task
-from .conftest import IPC_CORPUS as CORPUS
-from . import blocksworld_gen
+from sct_sdk.model import (
+    ActionSchema,
+    Atom,
+    Condition,
+    Domain,
+    Parameter,
+    Problem,
+    Step,
+    Task,
+)
+
 from . import lifted_reference as ref
+from .conftest import IPC_CORPUS as CORPUS
 
 NEG_EQ_DOMAIN = """(define (domain lamps)
   (:requirements :strips :typing :negative-preconditions :equality)
@@ -173,7 +183,7 @@ def test_action_costs_from_function_values():
 
 
 def test_successor_generator_matches_brute_force_and_model(sct):
-    task = parse(sct, blocksworld_gen.DOMAIN, blocksworld_gen.problem(7, 3))
+    task = parse(sct, random_blocks.DOMAIN, random_blocks.problem_text(7, 3))
     c = compile_task(task)
     gen = SuccessorGenerator(c)
     rng = random.Random(0)
@@ -194,7 +204,7 @@ def test_successor_generator_with_negative_preconditions(sct):
 
 
 def test_grounding_20_blocks_is_fast(sct):
-    task = parse(sct, blocksworld_gen.DOMAIN, blocksworld_gen.problem(20, 1))
+    task = parse(sct, random_blocks.DOMAIN, random_blocks.problem_text(20, 1))
     best = min(_timed(compile_task, task) for _ in range(3))
     assert compile_task(task).n_operators == 840
     assert best < 0.1  # ~19 ms measured on the 2-core dev machine; generous for shared CI

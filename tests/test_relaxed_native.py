@@ -13,15 +13,15 @@ import os
 import random
 
 import pytest
+from sct_search.heuristics import INFINITY, RelaxedExploration
+from sct_search.landmarks import LandmarkCount, find_landmarks
+from sct_suites import random_blocks
 
 from sct_sdk import Sct
 from sct_sdk.grounding import SuccessorGenerator, compile_task
 from sct_sdk.model import Task
-from .conftest import IPC_CORPUS as CORPUS
-from . import blocksworld_gen
 
-from sct_search.heuristics import INFINITY, RelaxedExploration
-from sct_search.landmarks import LandmarkCount, find_landmarks
+from .conftest import IPC_CORPUS as CORPUS
 
 _BUILT = importlib.util.find_spec("sct_search._relaxed") is not None
 if not _BUILT and os.environ.get("SCT_REQUIRE_NATIVE"):  # CI builds it: a missing build is a failure
@@ -48,8 +48,8 @@ def sct() -> Sct:
 
 
 def _blocks_task(sct: Sct, n: int, seed: int) -> Task:
-    domain = sct.parse_domain(blocksworld_gen.DOMAIN)
-    return Task(domain, sct.parse_problem(blocksworld_gen.problem(n, seed), domain))
+    domain = sct.parse_domain(random_blocks.DOMAIN)
+    return Task(domain, sct.parse_problem(random_blocks.problem_text(n, seed), domain))
 
 
 def both(compiled, monkeypatch) -> tuple[RelaxedExploration, RelaxedExploration]:

@@ -8,14 +8,15 @@ import subprocess
 import sys
 
 import pytest
+from sct_suites import random_blocks
 
 from sct_sdk import Sct
 from sct_sdk.grounding import compile_task
 from sct_sdk.model import Plan, Step, Task
 from sct_sdk.planners import SolveOptions, SolveStatus
-from .conftest import IPC_CORPUS as CORPUS
-from . import blocksworld_gen
+
 from . import lifted_reference as ref
+from .conftest import IPC_CORPUS as CORPUS
 from .test_grounding import NEG_EQ_DOMAIN, NEG_EQ_PROBLEM, road_task
 
 REFERENCE = {e["problem"]: e for e in json.loads((CORPUS / "reference.json").read_text())}
@@ -93,7 +94,7 @@ def test_known_optimal_lengths(sct):
 
 @pytest.mark.parametrize("n,seed", [(6, s) for s in range(4)])
 def test_astar_matches_reference_bfs_on_random_blocks(sct, n, seed):
-    task = parse(sct, blocksworld_gen.DOMAIN, blocksworld_gen.problem(n, seed))
+    task = parse(sct, random_blocks.DOMAIN, random_blocks.problem_text(n, seed))
     result = sct.solve(task, "astar")
     assert_valid(task, result.plan, result.cost)
     assert len(result.plan) == ref.optimal_length(task)
@@ -118,7 +119,7 @@ def test_gbfs_plans_are_valid(sct, problem):
 
 @pytest.mark.parametrize("n", [8, 12, 20])
 def test_gbfs_solves_random_blocks(sct, n):
-    task = parse(sct, blocksworld_gen.DOMAIN, blocksworld_gen.problem(n, 7))
+    task = parse(sct, random_blocks.DOMAIN, random_blocks.problem_text(n, 7))
     result = sct.solve(task, "gbfs", timeout_s=20)
     assert_valid(task, result.plan, result.cost)
 
@@ -160,14 +161,14 @@ def test_unsolvable_by_exhausting_the_state_space(sct):
 
 
 def test_timeout_is_honoured(sct):
-    task = parse(sct, blocksworld_gen.DOMAIN, blocksworld_gen.problem(14, 2))
+    task = parse(sct, random_blocks.DOMAIN, random_blocks.problem_text(14, 2))
     result = sct.solve(task, "astar", timeout_s=0.3)
     assert result.status is SolveStatus.TIMEOUT and result.plan is None
     assert result.time_s < 1.0 and result.expanded > 0
 
 
 def test_memory_limit_is_honoured(sct):
-    task = parse(sct, blocksworld_gen.DOMAIN, blocksworld_gen.problem(40, 2))
+    task = parse(sct, random_blocks.DOMAIN, random_blocks.problem_text(40, 2))
     assert sct.solve(task, "gbfs", timeout_s=60).solved  # solvable, given the memory
     result = sct.solve(task, "gbfs", memory_limit_mb=1, timeout_s=30)
     assert result.status is SolveStatus.MEMORY and result.plan is None
@@ -280,7 +281,7 @@ def test_landmarks_hold_on_every_plan(sct, problem):
 def test_lmcut_lies_between_hmax_and_the_optimal_cost(sct, seed):
     from sct_search.heuristics import RelaxedExploration
     from sct_search.lmcut import LmCut
-    task = parse(sct, blocksworld_gen.DOMAIN, blocksworld_gen.problem(6, 10 + seed))
+    task = parse(sct, random_blocks.DOMAIN, random_blocks.problem_text(6, 10 + seed))
     compiled = compile_task(task)
     relaxed = RelaxedExploration(compiled)
     lmcut = LmCut(compiled, relaxed)
@@ -300,10 +301,11 @@ def test_goal_true_initially_gives_the_empty_plan(sct, planner):
 
 
 def test_lazy_gbfs_without_landmarks_runs_on_hff_alone(sct):
-    from sct_sdk.grounding import SuccessorGenerator
     from sct_search.heuristics import RelaxedExploration
     from sct_search.lazy_gbfs import lazy_gbfs
     from sct_search.limits import Limits
+
+    from sct_sdk.grounding import SuccessorGenerator
     task = load(sct, "gripper/prob02.pddl")
     compiled = compile_task(task)
     outcome = lazy_gbfs(compiled, SuccessorGenerator(compiled), RelaxedExploration(compiled), Limits(20, None, 0))

@@ -1,4 +1,4 @@
-"""A seeded random Blocksworld generator: initial and goal towers, written as PDDL files."""
+"""Random IPC Blocksworld problems (seeded initial and goal towers) for planner benchmarks and tests."""
 
 from __future__ import annotations
 
