@@ -7,19 +7,23 @@ export HF_HUB_OFFLINE := 1
 export HF_HUB_DISABLE_TELEMETRY := 1
 export LITELLM_LOCAL_MODEL_COST_MAP := True
 
-.PHONY: setup demo test test-slow bench
+.PHONY: setup run corpus test test-slow bench
 
 setup: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray]"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray,train]"
 	touch $@
 
-# The main job (scripts/demo.sh): corpus conformance, the evaluation suites, the training mix.
-demo: setup
-	BIN=$(BIN) CORPUS=$(CORPUS) scripts/demo.sh
+# The main job: `sct run` on its embedded default (the SCT recipe at CPU scale) into runs/main.
+run: setup
+	$(BIN)/sct run
+
+# The planning and data pipeline on the IPC corpus: conformance, the suites, the training mix.
+corpus: setup
+	BIN=$(BIN) CORPUS=$(CORPUS) scripts/corpus.sh
 
 test: setup
 	$(BIN)/python -m pytest -q

@@ -43,6 +43,7 @@ class ConfigError(SctError):
 
     def __init__(self, field: str, message: str):
         self.field = field
+        self.detail = message
         super().__init__(f"config field '{field}': {message}")
 
 

@@ -30,6 +30,7 @@ if TYPE_CHECKING:
     from .host import Sct
     from .model import Domain, Plan, Problem, Task
     from .planners import Planner
+    from .recipes import Recipe
     from .tools import Tool
     from .validators import Validator
 
@@ -95,6 +96,11 @@ def sct_register_robot_backends(sct: "Sct", register: "Callable[[RobotBackend], 
 @hookspec
 def sct_register_tools(sct: "Sct", register: "Callable[[Tool], None]") -> None:
     """Register tools that agents (LLM tool calling, MCP) may call."""
+
+
+@hookspec
+def sct_register_recipes(sct: "Sct", register: "Callable[[Recipe], None]") -> None:
+    """Register training recipes (data, stages, inference method) that ``sct run`` can run."""
 
 
 @hookspec

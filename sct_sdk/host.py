@@ -84,6 +84,10 @@ class Sct:
     def tools(self) -> Registry:
         return self._collect("tool", self.hook.sct_register_tools)
 
+    @cached_property
+    def recipes(self) -> Registry:
+        return self._collect("recipe", self.hook.sct_register_recipes)
+
     def model(self, spec: str) -> Any:
         """A language model by registered name, else by a model string a plugin resolves."""
         if spec in self.models:

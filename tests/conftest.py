@@ -35,3 +35,27 @@ def sct():
     from sct_sdk import Sct
 
     return Sct()
+
+
+@pytest.fixture(scope="session")
+def plan_data(tmp_path_factory):
+    """24 + 4 Blocksworld problems of optimal length <= 6 with plan-only targets."""
+    pytest.importorskip("datasets")
+    from sct_data import BuildConfig, build_dataset
+    from sct_data.domain_mix import single_domain_mix
+
+    out = tmp_path_factory.mktemp("data") / "bw"
+    mix = single_domain_mix("blocksworld", (), "auto", 24, 0.15, (1, 0, 0, 0), 1, 6, 0, 10, "changed")
+    build_dataset(out, BuildConfig(mix=mix, cot="none"), workers=1)
+    return out
+
+
+@pytest.fixture(scope="session")
+def base_model(plan_data, tmp_path_factory):
+    pytest.importorskip("torch")
+    from sct_hf.tiny import build_tiny_model
+    from sct_train.rows import load_rows
+
+    texts = [m["content"] for row in load_rows(plan_data) for m in row["messages"]]
+    return str(build_tiny_model(tmp_path_factory.mktemp("base") / "base", texts, tokenizer="bpe", vocab_size=600,
+                                hidden_size=32, num_layers=1, num_heads=2, max_position_embeddings=1024))

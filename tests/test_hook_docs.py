@@ -242,6 +242,18 @@ def exercise_tools(plugin, ctx):
     assert tool.openai_schema()["function"]["name"] == "list_planners"
 
 
+def exercise_recipes(plugin, ctx):
+    sct = with_installed(plugin)
+    recipe = sct.recipes.get("SFT-LCCS")
+    assert [s.label for s in recipe.stages] == ["sft", "rl-lccs"] and recipe.method == "direct"
+    assert "SCT" in sct.recipes.names()  # beside the built-in ones
+    from sct_run.config import load_run_config
+    from sct_run.pipeline import Pipeline
+
+    pipeline = Pipeline(sct, load_run_config(None, {"recipe": "SFT-LCCS"}), ctx.tmp_path / "run")
+    assert pipeline.recipe is recipe
+
+
 def exercise_commands(plugin, ctx):
     cli = click.Group("sct")
     create_plugin_manager(load_entrypoints=False, plugins=[plugin]).hook.sct_register_commands(cli=cli)
@@ -315,6 +327,7 @@ EXERCISES = {
     "sct_register_perception_backends": exercise_perception_backends,
     "sct_register_robot_backends": exercise_robot_backends,
     "sct_register_tools": exercise_tools,
+    "sct_register_recipes": exercise_recipes,
     "sct_register_commands": exercise_commands,
     "sct_parse_domain": exercise_parse_domain,
     "sct_parse_problem": exercise_parse_problem,

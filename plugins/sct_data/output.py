@@ -17,17 +17,17 @@ from sct_sdk.errors import SctError
 
 SPLITS = ("train", "held_out")
 
-#: the columns of a row, in file order.
+#: the columns of a row, in file order (``domain_pddl`` only in builds with random-walk entries).
 COLUMNS = (
     "id", "split", "suite", "family", "domain", "bucket", "optimal_length", "certified_by", "plan_length",
-    "plan_source", "plan_optimal", "init", "goal", "plan", "problem_pddl", "cot", "messages",
+    "plan_source", "plan_optimal", "init", "goal", "plan", "problem_pddl", "domain_pddl", "cot", "messages",
 )
 
 
 def ordered_row(row: dict) -> dict:
     """``row`` with the columns (and each message's keys) in file order, whatever order a
     record read back from the log has."""
-    out = {k: row[k] for k in COLUMNS}
+    out = {k: row[k] for k in COLUMNS if k in row}
     out["messages"] = [{"role": m["role"], "content": m["content"]} for m in row["messages"]]
     return out
 

@@ -258,4 +258,7 @@ def _example(ctx: WorkerContext, record: dict) -> dict:
         "goal": format_condition(problem.goal), "plan": format_plan(plan),
         "problem_pddl": ctx.sct.write_problem(problem, domain), "cot": ctx.config.cot, "messages": messages,
     }
+    if any(e.walk is not None for e in ctx.config.mix.entries):  # a user's domain: rows carry it
+        walk = ctx.config.mix.entry(entry).walk
+        row["domain_pddl"] = walk.domain_pddl if walk is not None else ctx.sct.write_domain(domain)
     return {**base, "status": "ok", "row": row}

@@ -2,7 +2,9 @@
 
 ``--suite NAME`` builds the registered suite ``NAME`` with ``--seed`` and ``--n`` (default: the
 suite's size); ``--suite DIR`` (or ``DIR/suite.jsonl``) reads a built suite, its PDDL files
-included; ``--suite paper`` stands for the six suites of the paper's Table 1.
+included; a folder written by ``sct data build`` (no ``suite.jsonl``, a ``held_out.jsonl``)
+gives its held-out split, one suite per mix entry; ``--suite paper`` stands for the six
+suites of the paper's Table 1.
 """
 
 from __future__ import annotations
@@ -17,6 +19,9 @@ from sct_sdk.model import Domain, Task
 
 if TYPE_CHECKING:
     from sct_sdk import Sct
+
+#: The held-out split of a ``sct data build`` folder.
+HELD_OUT = "held_out.jsonl"
 
 #: The suites of the paper's Table 1, in its column order.
 PAPER_SUITES = ("bw-classic", "bw-hard", "bw-align", "prepare-experiment", "reorganize-room", "machine-parts-assembly")
@@ -49,7 +54,11 @@ def load_tasks(sct: "Sct", source: str, n: int | None = None, seed: int = 0) -> 
     """The tasks of ``source``: a suite folder (or its ``suite.jsonl``) or a registered suite name."""
     check_suite_names(sct, [source])
     folder = _folder(source)
-    return _from_folder(sct, folder, n) if folder is not None else _from_suite(sct, source, n, seed)
+    if folder is None:
+        return _from_suite(sct, source, n, seed)
+    if not (folder / "suite.jsonl").is_file():
+        return _from_dataset(sct, folder / HELD_OUT, n)
+    return _from_folder(sct, folder, n)
 
 
 def _folder(source: str) -> Path | None:
@@ -74,9 +83,9 @@ def check_suite_names(sct: "Sct", sources: list[str]) -> None:
     for source in sources:
         folder = _folder(source)
         if folder is not None:
-            if not (folder / "suite.jsonl").is_file():
-                raise SctError(f"{source}: no such suite folder (it needs a suite.jsonl; build one with: "
-                               f"sct suite build NAME --out {folder})")
+            if not (folder / "suite.jsonl").is_file() and not (folder / HELD_OUT).is_file():
+                raise SctError(f"{source}: no such suite folder (it needs a suite.jsonl, or the {HELD_OUT} of "
+                               f"'sct data build'; build one with: sct suite build NAME --out {folder})")
         elif source not in known:
             raise SctError(f"unknown suite '{source}' (available: {', '.join(sorted(known)) or 'none installed'}, "
                            "paper, or a folder written by 'sct suite build')")
@@ -124,6 +133,34 @@ def _from_folder(sct: "Sct", folder: Path, n: int | None) -> list[EvalTask]:
                                 int(row.get("seed", 0)), Task(domain, problem)))
         except KeyError as exc:
             raise SctError(f"{jsonl}: row {row.get('id', '?')} lacks the field {exc}") from None
+    return out
+
+
+def _from_dataset(sct: "Sct", jsonl: Path, n: int | None) -> list[EvalTask]:
+    """The held-out rows of a training build, each entry a suite (``n`` per entry)."""
+    domains: dict[str, Domain] = {}
+    out: list[EvalTask] = []
+    taken: dict[str, int] = {}
+    for number, line in enumerate(_read(jsonl).splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+            suite = row["suite"]
+            if n is not None and taken.get(suite, 0) >= n:
+                continue
+            name = row["domain"]
+            if name not in domains:
+                domains[name] = (sct.parse_domain(row["domain_pddl"], f"{jsonl}:{number}") if "domain_pddl" in row
+                                 else sct.domain_sources.get(name).load_domain())
+            problem = sct.parse_problem(row["problem_pddl"], domains[name], f"{jsonl}:{number}")
+        except ValueError:
+            raise SctError(f"{jsonl}:{number}: not a JSON row") from None
+        except KeyError as exc:
+            raise SctError(f"{jsonl}:{number}: the row lacks the field {exc}") from None
+        out.append(EvalTask(row["id"], suite, taken.get(suite, 0), row["bucket"], int(row["optimal_length"]), 0,
+                            Task(domains[name], problem)))
+        taken[suite] = taken.get(suite, 0) + 1
     return out
 
 

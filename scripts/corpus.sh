@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job until `sct run` lands: the whole pipeline that exists, end to end.
+# The planning and data pipeline on the IPC corpus (`make corpus`; the main job is `sct run`).
 # 1. conformance: parse, ground, solve and validate every IPC corpus problem;
 # 2. the paper's six evaluation suites, with certified optimal plan lengths;
 # 3. the paper's training mix with symbolic chain-of-thought (JSONL + Parquet).

@@ -1,0 +1,60 @@
+"""A one-entry training mix for one domain: its plugin's generator, or random walks from seed problems."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sct_sdk.errors import SctError
+
+
+def _read(path: str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
+
+
+def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: int, held_out: float,
+                       weights: tuple[int, ...], min_length: int, max_length: int, seed: int, scramble: int,
+                       goal: str):
+    """A one-entry mix for ``--domain``: a built-in domain's own generator, or random walks."""
+    from sct_suites import Suite
+
+    from sct_sdk import default_sct
+
+    from .mix import Mix, MixEntry, WalkSource
+
+    sct = default_sct()
+    suites = [s for s in sct.problem_samplers if isinstance(s, Suite)
+              and [f.removesuffix(".pddl") for f in s.domain_files] == [domain]]
+    lengths = {"weights": weights, "min_length": min_length, "max_length": max_length}
+    held = round(n * held_out / (1 - held_out))
+    if sampler == "generator" or (sampler == "auto" and suites and not problems):
+        if not suites:
+            raise SctError(f"no plugin provides a problem generator for domain '{domain}'; "
+                           "use --sampler random-walk with --problem FILE")
+        return Mix(domain, (MixEntry(domain, n, held, suite=suites[0].name, **lengths),), seed)
+    if Path(domain).is_file():
+        domain_text = _read(domain)
+    elif domain in sct.domain_sources:
+        from sct_suites.catalog import BuiltinDomain
+
+        source = sct.domain_sources.get(domain)
+        if not isinstance(source, BuiltinDomain):
+            raise SctError(f"domain source '{domain}' has no PDDL file; give the domain as a PDDL file")
+        from sct_suites.catalog import domain_text as builtin_text
+
+        domain_text = builtin_text(source.filename)
+    else:
+        known = ", ".join(sct.domain_sources.names())
+        raise SctError(f"unknown domain '{domain}': neither a file nor a domain source (available: {known})")
+    if problems:
+        seeds = tuple(_read(p) for p in problems)
+    elif suites:  # initial states drawn by the plugin's generator
+        parsed = sct.parse_domain(domain_text)
+        seeds = tuple(sct.write_problem(t.task.problem, parsed) for t in suites[0].tasks(8, seed))
+    else:
+        raise SctError(f"random walks over '{domain}' need a seed problem: give --problem FILE")
+    walk = WalkSource(domain_text, seeds, scramble=scramble, goal=goal)
+    name = sct.parse_domain(domain_text).name
+    return Mix(name, (MixEntry(name, n, held, walk=walk, **lengths),), seed)

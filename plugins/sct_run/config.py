@@ -1,0 +1,173 @@
+"""What ``sct run`` does: one config (TOML or JSON), with an embedded default for 2 CPU cores.
+
+The embedded default is the SCT recipe scaled to a CPU: built-in Blocksworld, 800 training
+problems of optimal length <= 6 with plan-only targets (``data.cot = "none"``: a model built
+from scratch cannot write 2,000-token CoT in minutes), a 4-layer Llama model built from a
+BPE tokenizer trained on the data, SFT, then CPO, evaluated greedily on the held-out split.
+Every section's fields are checked when the file is read; ``[sft]``, ``[rl]`` and ``[dpo]``
+take the fields of ``sct_train``'s settings (less ``model``, ``data`` and ``output_dir``,
+which the pipeline sets), starting from the paper's values in a config file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from sct_data.config import COT_CHOICES
+from sct_train.settings import SETTINGS
+
+from sct_sdk.configs import choice, from_mapping
+from sct_sdk.errors import ConfigError
+
+#: fields the pipeline fills in for every trainer
+PIPELINE_FIELDS = ("model", "data", "output_dir")
+
+
+@dataclass(frozen=True)
+class DomainConfig:
+    """``name``: a built-in domain or a PDDL file.  With ``induce_model`` set, the domain is
+    induced by that model from ``description`` (a text file) and ``demos`` (a JSON file of
+    demonstrations, docs/induction.md) instead, and training problems are random walks from
+    the demonstrated tasks."""
+
+    name: str = "blocksworld"
+    induce_model: str | None = None
+    description: str | None = None
+    demos: str | None = None
+    max_repairs: int = 3
+
+    def __post_init__(self) -> None:
+        if self.induce_model and not self.demos:
+            raise ConfigError("demos", "induction needs demonstrations (a JSON file, see docs/induction.md)")
+
+
+@dataclass(frozen=True)
+class DataConfig:
+    """The training build (``sct data build``); ``cot`` overrides the recipe's CoT writer.
+
+    ``mix="domain"``: problems of the run's domain (its plugin's generator, or random walks),
+    lengths by ``buckets`` in ``[min_length, max_length]``; ``"paper"``: the paper's
+    Blocksworld mix (Hard, Reorder, Align; 5,805 training problems, scaled to ``n``), whose
+    held-out share is the paper's.
+    """
+
+    mix: str = choice("domain", "domain", "paper")
+    n: int = 800
+    held_out: float = 0.1
+    cot: str | None = choice(None, *COT_CHOICES)
+    min_length: int = 1
+    max_length: int = 6
+    buckets: tuple[int, ...] = (1, 0, 0, 0)
+    suboptimal: float = 0.25
+    workers: int = 2
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.n < 1:
+            raise ConfigError("n", f"must be at least 1, got {self.n}")
+        if not 0 < self.held_out < 1:
+            raise ConfigError("held_out", f"{self.held_out} is not in (0, 1): the evaluation needs held-out problems")
+        if len(self.buckets) != 4 or any(b < 0 for b in self.buckets) or not any(self.buckets):
+            raise ConfigError("buckets", f"four non-negative weights (0-10, 10-20, 20-30, 30+), not {list(self.buckets)}")
+        if self.workers < 1:
+            raise ConfigError("workers", f"must be at least 1, got {self.workers}")
+
+
+@dataclass(frozen=True)
+class BaseModelConfig:
+    """``path``: a Hugging Face causal-LM directory to start from; without one, a Llama model is
+    built from scratch with a tokenizer trained on the training data (the other fields)."""
+
+    path: str | None = None
+    tokenizer: str = choice("bpe", "bpe", "word")
+    vocab_size: int = 4096
+    hidden_size: int = 128
+    num_layers: int = 4
+    num_heads: int = 4
+    max_position_embeddings: int = 2048
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.hidden_size % self.num_heads:
+            raise ConfigError("num_heads", f"{self.num_heads} does not divide hidden_size {self.hidden_size}")
+
+
+@dataclass(frozen=True)
+class EvalConfig:
+    """Evaluation of the base model and of the model after each stage (``sct eval``).
+
+    ``n``: tasks per held-out entry; ``suites``: registered suites (or folders) to evaluate
+    on besides the held-out split; ``models``: more models to compare (model strings)."""
+
+    n: int = 50
+    suites: tuple[str, ...] = ()
+    max_tokens: int = 160
+    k: int = 5
+    models: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.n < 1 or self.max_tokens < 1 or self.k < 1:
+            raise ConfigError("n" if self.n < 1 else "max_tokens" if self.max_tokens < 1 else "k", "must be at least 1")
+
+
+#: the embedded default's trainer settings (CPU scale); a config file's trainer tables start
+#: from the paper's settings (the dataclass defaults) instead
+DEFAULT_SFT = {"epochs": 3.0, "learning_rate": 1e-3, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
+               "lr_scheduler": "cosine", "warmup_ratio": 0.03, "save_steps": 50, "logging_steps": 10,
+               "max_length": 1024}
+DEFAULT_RL = {"max_steps": 40, "learning_rate": 2e-5, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
+              "num_generations": 8, "save_steps": 10, "sampling": {"max_new_tokens": 96}}
+DEFAULT_DPO = {"epochs": 1.0, "learning_rate": 5e-5, "per_device_batch_size": 4, "gradient_accumulation_steps": 1,
+               "limit": 200, "save_steps": 25, "sampling": {"max_new_tokens": 96}}
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """The main job: ``recipe`` (``sct recipe list``) on ``domain``, and its evaluation."""
+
+    recipe: str = "SCT"
+    teacher: str | None = None
+    domain: DomainConfig = DomainConfig()
+    data: DataConfig = DataConfig()
+    base_model: BaseModelConfig = BaseModelConfig()
+    sft: dict[str, Any] = field(default_factory=dict)
+    rl: dict[str, Any] = field(default_factory=dict)
+    dpo: dict[str, Any] = field(default_factory=dict)
+    eval: EvalConfig = EvalConfig()
+
+    def __post_init__(self) -> None:
+        for kind in SETTINGS:
+            self.trainer(kind, "<model>", "<data>", "<out>")  # every field checked before any work
+
+    def trainer(self, kind: str, model: str, data: str, output_dir: str) -> Any:
+        """The settings of one training stage."""
+        section = getattr(self, kind)
+        for name in PIPELINE_FIELDS:
+            if name in section:
+                raise ConfigError(f"{kind}.{name}", "is set by the pipeline; leave it out of the config")
+        values = {**section, "model": model, "data": data, "output_dir": output_dir}
+        return from_mapping(SETTINGS[kind], values, f"{kind}.")
+
+
+#: the embedded default (``configs/run-default.toml`` holds the same): plan-only targets
+#: whatever the recipe's CoT (see the module doc), CPU-scale trainers
+EMBEDDED = {"data": {"cot": "none"}, "sft": DEFAULT_SFT, "rl": DEFAULT_RL, "dpo": DEFAULT_DPO}
+
+
+def load_run_config(path: str | None, overrides: dict[str, Any] | None = None) -> RunConfig:
+    """The run config in ``path`` (default: ``EMBEDDED``) with ``overrides`` merged on top.
+
+    Fields a file leaves out take the dataclass defaults: for ``[sft]``, ``[rl]`` and
+    ``[dpo]`` the paper's settings, for the other tables the embedded default's values.
+    """
+    from sct_sdk.configs import merge, read_config_file
+    from sct_sdk.errors import SctError
+
+    data = merge(read_config_file(path) if path else EMBEDDED, overrides or {})
+    try:
+        return from_mapping(RunConfig, data)
+    except SctError as exc:
+        if not path:
+            raise
+        raise SctError(f"{path}: {exc}") from None

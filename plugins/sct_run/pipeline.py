@@ -1,0 +1,261 @@
+"""The main job: domain -> training data -> base model -> the recipe's stages -> evaluation -> report.
+
+Every stage writes under the output folder and is recorded in ``stages.jsonl`` (a
+``ResultLog``) when it is done; the long ones resume inside themselves (the data build from
+its log, trainers from their checkpoints, the evaluation from ``results.jsonl``), so a run
+killed at any point and started again continues where it stopped.  ``run.json`` keeps the
+config: another config in the same folder is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, Callable
+
+from sct_sdk import Sct
+from sct_sdk.configs import to_mapping
+from sct_sdk.errors import ConfigError, SctError
+from sct_sdk.recipes import Recipe
+from sct_sdk.resultlog import ResultLog
+
+from .config import RunConfig
+
+#: ``status(stage, message)`` when a stage starts or ends; ``progress(stage, done, total, info)``
+Status = Callable[[str, str], None]
+Progress = Callable[[str, int, int, str], None]
+
+
+class Pipeline:
+    """One run of ``config`` into ``out``."""
+
+    def __init__(self, sct: Sct, config: RunConfig, out: str | Path, status: Status | None = None,
+                 progress: Progress | None = None):
+        self.sct, self.config, self.out = sct, config, Path(out)
+        self.recipe: Recipe = sct.recipes.get(config.recipe)
+        self.status = status or (lambda stage, message: None)
+        self.progress = progress or (lambda stage, done, total, info: None)
+        self._check_config()
+        self.out.mkdir(parents=True, exist_ok=True)
+        self._claim_folder()
+        self.stages = ResultLog(self.out / "stages.jsonl")
+
+    # --- checks -------------------------------------------------------------------------------
+    def _check_config(self) -> None:
+        recipe, config = self.recipe, self.config
+        if recipe.cot_author == "teacher" and not config.teacher:
+            raise ConfigError("teacher", f"recipe '{recipe.name}' distils CoT from a teacher: set teacher = MODEL")
+        if recipe.cot_author == "base" and not config.base_model.path:
+            raise ConfigError("base_model.path", f"recipe '{recipe.name}' has the base model write its own CoT: "
+                                                 "a model built from scratch cannot; set base_model.path")
+        if self.cot == "llm" and self.cot_author is None:
+            raise ConfigError("teacher", "data.cot = 'llm' needs a model to write the CoT: set teacher = MODEL")
+
+    @property
+    def cot(self) -> str:
+        """The CoT writer of the training data: ``data.cot``, else the recipe's."""
+        return self.config.data.cot or self.recipe.cot or "none"
+
+    @property
+    def cot_author(self) -> str | None:
+        """The model that writes an ``llm`` CoT: the base model (Self-Distill) or the teacher."""
+        if self.cot != "llm":
+            return None
+        return self.config.base_model.path if self.recipe.cot_author == "base" else self.config.teacher
+
+    def _claim_folder(self) -> None:
+        marker = self.out / "run.json"
+        wanted = {"config": to_mapping(self.config)}
+        if marker.is_file():
+            if json.loads(marker.read_text(encoding="utf-8")) != json.loads(json.dumps(wanted)):
+                raise SctError(f"{self.out} holds a run with another config; choose another --out or the same config")
+        else:
+            _write_json(marker, wanted)
+
+    # --- the stages ---------------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        """Run (or resume) every stage; returns the report (also in ``report.json``)."""
+        from sct_train.runtime import quiet_libraries
+
+        quiet_libraries()
+        domain = self._stage("domain", self._domain)
+        data = self._stage("data", lambda: self._data(domain))
+        models = [self._stage("base", lambda: self._base(data))]
+        for index, stage in enumerate(self.recipe.stages, 1):
+            previous = models[-1]
+            name = f"{index}-{stage.label}"
+            models.append(self._stage(f"train:{name}", lambda: self._train(stage, name, previous, data)))
+        evaluation = self._stage("eval", lambda: self._evaluate(models, data))
+        from .report import write_report
+
+        self.status("report", "writing the report")
+        return write_report(self.out, self.config, self.recipe, domain, data, models, evaluation)
+
+    def _stage(self, name: str, work: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+        if name in self.stages:
+            self.status(name, "done before (resumed)")
+            return self.stages.records[name]["result"]
+        self.status(name, "running")
+        result = work()
+        self.stages.append({"id": name, "result": result})
+        self.status(name, "done")
+        return result
+
+    def _domain(self) -> dict[str, Any]:
+        folder = self.out / "domain"
+        folder.mkdir(exist_ok=True)
+        cfg = self.config.domain
+        if cfg.induce_model:
+            return self._induce(folder)
+        text = _domain_text(self.sct, cfg.name)
+        domain = self.sct.parse_domain(text, cfg.name)
+        (folder / "domain.pddl").write_text(text, encoding="utf-8")
+        builtin = not Path(cfg.name).is_file()
+        return {"name": domain.name, "source": "built-in" if builtin else "file", "file": str(folder / "domain.pddl"),
+                "generator": builtin, "seeds": []}
+
+    def _induce(self, folder: Path) -> dict[str, Any]:
+        from sct_induce import InductionOptions, induce, load_input
+        from sct_induce.problems import build_problem
+
+        cfg = self.config.domain
+        description = _read(cfg.description) if cfg.description else ""
+        source = load_input(description, _read(cfg.demos), cfg.demos)
+        result = induce(self.sct, self.sct.model(cfg.induce_model), source, InductionOptions(max_repairs=cfg.max_repairs))
+        _write_json(folder / "induction.json", result.to_dict())
+        if not result.success:
+            raise SctError(f"domain induction with {cfg.induce_model}: {result.message}")
+        (folder / "domain.pddl").write_text(result.domain_text, encoding="utf-8")
+        actions = tuple(step for demo in source.demonstrations for step in demo.actions)
+        seeds = []
+        for index, spec in enumerate(source.test_problems()):
+            problem = build_problem(result.domain, spec, actions)
+            path = folder / f"seed-{index:02d}.pddl"
+            path.write_text(self.sct.write_problem(problem, result.domain), encoding="utf-8")
+            seeds.append(str(path))
+        return {"name": result.domain.name, "source": "induced", "file": str(folder / "domain.pddl"),
+                "generator": False, "seeds": seeds, "model": cfg.induce_model}
+
+    def _data(self, domain: dict[str, Any]) -> dict[str, Any]:
+        from sct_data import BuildConfig, build_dataset
+        from sct_data.domain_mix import single_domain_mix
+
+        cfg = self.config.data
+        name = self.config.domain.name if domain["generator"] else domain["file"]
+        if cfg.mix == "paper":
+            from sct_data import PAPER_MIX
+
+            mix = PAPER_MIX if cfg.n == PAPER_MIX.train else PAPER_MIX.scaled(cfg.n)
+        else:
+            mix = single_domain_mix(name, tuple(domain["seeds"]), "auto", cfg.n, cfg.held_out, cfg.buckets,
+                                    cfg.min_length, cfg.max_length, cfg.seed, 10, "changed")
+        folder = self.out / "data"
+
+        def progress(phase: str, done: int, total: int) -> None:
+            self.progress("data", done, total, phase)
+
+        config = BuildConfig(mix=mix, cot=self.cot, model=self.cot_author, suboptimal=cfg.suboptimal)
+        result = build_dataset(folder, config, workers=cfg.workers, progress=progress)
+        splits = [row["split"] for row in result.rows]
+        return {"folder": str(folder), "cot": self.cot, "train": splits.count("train"),
+                "held_out": splits.count("held_out")}
+
+    def _base(self, data: dict[str, Any]) -> dict[str, Any]:
+        cfg = self.config.base_model
+        if cfg.path:
+            return {"label": "base", "model": cfg.path, "built": False}
+        from sct_hf.tiny import build_tiny_model
+        from sct_train.rows import load_rows
+
+        folder, staging = self.out / "models" / "base", self.out / "models" / "base.tmp"
+        shutil.rmtree(staging, ignore_errors=True)
+        rows = load_rows(data["folder"], "train")
+        texts = [m["content"] for row in rows for m in row["messages"]]
+        build_tiny_model(staging, texts, tokenizer=cfg.tokenizer, vocab_size=cfg.vocab_size, hidden_size=cfg.hidden_size,
+                         num_layers=cfg.num_layers, num_heads=cfg.num_heads,
+                         max_position_embeddings=cfg.max_position_embeddings, seed=cfg.seed)
+        shutil.rmtree(folder, ignore_errors=True)
+        os.replace(staging, folder)
+        return {"label": "base", "model": str(folder), "built": True, "parameters": _parameters(folder)}
+
+    def _train(self, stage, name: str, previous: dict[str, Any], data: dict[str, Any]) -> dict[str, Any]:
+        from sct_train.dpo import train_dpo
+        from sct_train.rl import train_rl
+        from sct_train.sft import train_sft
+
+        settings = self.config.trainer(stage.kind, previous["model"], data["folder"],
+                                       str(self.out / "models" / name))
+        if stage.kind == "rl":
+            settings = replace(settings, objective=stage.objective)
+
+        def progress(step: int, total: int, logs: dict[str, Any]) -> None:
+            info = logs.get("stage") or "  ".join(f"{k} {logs[k]:.3g}" for k in ("loss", "reward", "cpo/multiplier")
+                                                   if isinstance(logs.get(k), (int, float)))
+            self.progress(f"train:{name}", step, total, info)
+
+        if stage.kind == "sft":
+            summary = train_sft(settings, progress=progress)
+        elif stage.kind == "rl":
+            summary = train_rl(settings, self.sct, progress=progress)
+        else:
+            summary = train_dpo(settings, self.sct, progress=progress)
+        label = f"{previous['label']}+{stage.label}"
+        return {"label": label, "model": summary["model"], "stage": stage.label, "output_dir": settings.output_dir,
+                "global_step": summary["global_step"], "train_loss": summary["train_loss"],
+                "throughput": summary["throughput"], "log": summary["log"], "dual_log": summary.get("dual_log")}
+
+    def _evaluate(self, models: list[dict[str, Any]], data: dict[str, Any]) -> dict[str, Any]:
+        from sct_eval import EvalOptions, Method, evaluate
+
+        cfg = self.config.eval
+        specs = [m["model"] for m in models] + list(cfg.models)
+        method = Method.of(self.recipe.method, cfg.k)
+
+        def progress(label: str, done: int, total: int) -> None:
+            self.progress("eval", done, total, label)
+
+        result = evaluate(self.sct, specs, [data["folder"], *cfg.suites], [method], self.out / "eval", n=cfg.n,
+                          options=EvalOptions(max_tokens=cfg.max_tokens, concurrency=1), progress=progress,
+                          plots=False)  # the report draws its own, with the models' labels
+        return {"folder": str(result.out), "summary": result.summary,
+                "files": {k: str(v) for k, v in result.files.items()}}
+
+
+def _domain_text(sct: Sct, name: str) -> str:
+    if Path(name).is_file():
+        return _read(name)
+    from sct_suites.catalog import BuiltinDomain, domain_text
+
+    source = sct.domain_sources.get(name)
+    if not isinstance(source, BuiltinDomain):
+        raise ConfigError("domain.name", f"domain source '{name}' has no PDDL file; give a PDDL file")
+    return domain_text(source.filename)
+
+
+def _parameters(folder: Path) -> int:
+    from safetensors import safe_open
+
+    total = 0
+    with safe_open(str(folder / "model.safetensors"), "pt") as f:
+        for key in f.keys():
+            count = 1
+            for n in f.get_slice(key).get_shape():
+                count *= n
+            total += count
+    return total
+
+
+def _read(path: str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
+
+
+def _write_json(path: Path, data: Any) -> None:
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(json.dumps(data, indent=2, sort_keys=True, default=str) + "\n", encoding="utf-8")
+    os.replace(temporary, path)

@@ -1,0 +1,109 @@
+"""The run's report: ``report.md`` (tables laid out like the paper's), ``report.json``, two PNGs."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from sct_sdk.configs import to_mapping
+from sct_sdk.recipes import Recipe
+
+from .config import RunConfig
+
+#: training-log keys plotted and tabulated, per stage kind
+CURVES = {"sft": ("loss",), "dpo": ("loss", "rewards/margins"),
+          "rl": ("reward", "rewards/goal_fraction_reward/mean", "rewards/constraint_cost/mean", "cpo/multiplier", "kl")}
+
+
+def write_report(out: Path, config: RunConfig, recipe: Recipe, domain: dict, data: dict, models: list[dict],
+                 evaluation: dict) -> dict[str, Any]:
+    """Write the report files into ``out``; returns ``report.json``'s content."""
+    labels = {m["model"]: m["label"] for m in models}
+    runs = [{**run, "label": labels.get(run["model"], run["label"])} for run in evaluation["summary"]["runs"]]
+    report = {
+        "recipe": {"name": recipe.name, "description": recipe.description, "cot": recipe.cot, "stages": [s.label for s in recipe.stages],
+                   "method": recipe.method},
+        "config": to_mapping(config),
+        "domain": domain,
+        "data": data,
+        "models": [{k: v for k, v in m.items() if k != "log"} for m in models],
+        "suites": evaluation["summary"]["suites"],
+        "results": runs,
+        "files": {"markdown": str(out / "report.md"), "json": str(out / "report.json"),
+                  "results_png": str(out / "results.png"), "training_png": str(out / "training.png"),
+                  "eval": evaluation["folder"]},
+    }
+    from .plots import plot_results, plot_training
+
+    plot_results(runs, report["suites"], out / "results.png")
+    plot_training(models, out / "training.png")
+    _atomic_write(out / "report.json", json.dumps(report, indent=2, default=str) + "\n")
+    _atomic_write(out / "report.md", markdown(report, models))
+    return report
+
+
+def markdown(report: dict[str, Any], models: list[dict]) -> str:
+    """The report as markdown: setup, results (success rate / progress score / tokens), training."""
+    recipe, data, domain = report["recipe"], report["data"], report["domain"]
+    lines = [f"# sct run: {recipe['name']}", "", recipe["description"], "",
+             f"- domain: `{domain['name']}` ({domain['source']})",
+             f"- training data: {data['train']} problems, {data['held_out']} held out, CoT `{data['cot']}`"
+             + (f" (the recipe's is `{recipe['cot']}`; set `data.cot` to use it)"
+                if recipe["cot"] and recipe["cot"] != data["cot"] else "") + f" (`{data['folder']}`)",
+             f"- stages: {' -> '.join(recipe['stages']) or 'none (inference baseline)'}; evaluated with "
+             f"`{recipe['method']}`", ""]
+    suites = report["suites"]
+    lines += ["## Results", "",
+              "Success rate / progress score per suite and overall (mean completion tokens overall), "
+              "as in the paper's Table 1.", ""]
+    header = ["model", *suites, "overall", "tokens"]
+    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for run in report["results"]:
+        cells = [_cell(run["suites"].get(s)) for s in suites] + [_cell(run["overall"])]
+        tokens = run["overall"].get("mean_completion_tokens")
+        lines.append(f"| {run['label']} | " + " | ".join(cells) + f" | {'-' if tokens is None else f'{tokens:.0f}'} |")
+    lines += ["", "Failures of the first invalid step, overall:", ""]
+    categories = [c for c in next(iter(report["results"]), {}).get("overall", {}).get("failures", {})]
+    lines += ["| model | " + " | ".join(categories) + " |", "|---|" + "---|" * len(categories)]
+    for run in report["results"]:
+        lines.append(f"| {run['label']} | " + " | ".join(str(run["overall"]["failures"][c]) for c in categories) + " |")
+    lines += ["", "## Training", "", "| stage | steps | seconds | tokens/s | " + " | ".join(_all_curve_keys()) + " |",
+              "|---|---|---|---|" + "---|" * len(_all_curve_keys())]
+    for m in models[1:]:
+        t = m["throughput"]
+        last = _last_values(m["log"])
+        values = [f"{last[k]:.4g}" if k in last else "-" for k in _all_curve_keys()]
+        rate = t.get("tokens_per_second")
+        lines.append(f"| {m['label']} | {m['global_step']} | {t['seconds']:.0f} | {'-' if rate is None else f'{rate:.0f}'} | "
+                     + " | ".join(values) + " |")
+    lines += ["", "Last logged value of each quantity; curves in `training.png`, every step in each stage's "
+              "`train.json` (RL: `dual.jsonl` holds the multiplier per step).", "",
+              "![results](results.png)", "", "![training](training.png)", ""]
+    return "\n".join(lines)
+
+
+def _cell(stats: dict | None) -> str:
+    if not stats:
+        return "-"
+    return f"{stats['success_rate']:.2f} / {stats['progress_score']:.2f}"
+
+
+def _all_curve_keys() -> list[str]:
+    return list(dict.fromkeys(k for keys in CURVES.values() for k in keys))
+
+
+def _last_values(log: list[dict]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for entry in log:
+        for key, value in entry.items():
+            if isinstance(value, (int, float)) and key != "step":
+                out[key] = value
+    return out
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(text, encoding="utf-8")
+    os.replace(temporary, path)

@@ -1,0 +1,84 @@
+"""Training rows (``sct data build`` output) as the datasets each trainer wants."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from sct_sdk.errors import SctError
+
+#: the columns the domain rewards read (docs/rewards.md); ``domain_pddl`` is optional
+REWARD_COLUMNS = ("domain", "problem_pddl", "plan")
+
+
+def load_rows(data: str | Path, split: str = "train", limit: int | None = None) -> list[dict[str, Any]]:
+    """Rows of ``split`` in a dataset folder (``<split>.jsonl`` or ``.parquet``), or of one file."""
+    path = Path(data)
+    if path.is_dir():
+        for suffix in (".jsonl", ".parquet"):
+            if (path / f"{split}{suffix}").is_file():
+                path = path / f"{split}{suffix}"
+                break
+        else:
+            raise SctError(f"{data}: no {split}.jsonl or {split}.parquet there (build one with: sct data build --out {data})")
+    if not path.is_file():
+        raise SctError(f"{data}: no such dataset folder or file")
+    rows = _read_parquet(path) if path.suffix == ".parquet" else _read_jsonl(path)
+    if not rows:
+        raise SctError(f"{path}: no rows")
+    for number, row in enumerate(rows, 1):
+        messages = row.get("messages")
+        if not isinstance(messages, list) or len(messages) < 2 or messages[-1].get("role") != "assistant":
+            raise SctError(f"{path}: row {number} needs 'messages' ending in an assistant turn")
+    return rows[:limit] if limit else rows
+
+
+def _read_jsonl(path: Path) -> list[dict[str, Any]]:
+    rows = []
+    with open(path, encoding="utf-8") as f:
+        for number, line in enumerate(f, 1):
+            if line.strip():
+                try:
+                    rows.append(json.loads(line))
+                except ValueError:
+                    raise SctError(f"{path}:{number}: not a JSON row") from None
+    return rows
+
+
+def _read_parquet(path: Path) -> list[dict[str, Any]]:
+    import pyarrow.parquet as pq
+
+    return pq.read_table(path).to_pylist()
+
+
+def prompt_messages(row: dict[str, Any]) -> list[dict[str, Any]]:
+    """Every turn before the answer (system and user)."""
+    return row["messages"][:-1]
+
+
+def answer_text(row: dict[str, Any]) -> str:
+    return row["messages"][-1]["content"]
+
+
+def sft_dataset(rows: list[dict[str, Any]]):
+    """Conversational prompt/completion pairs: trl puts the loss on the completion only."""
+    import datasets
+
+    return datasets.Dataset.from_list(
+        [{"prompt": prompt_messages(r), "completion": r["messages"][-1:]} for r in rows]
+    )
+
+
+def rl_dataset(rows: list[dict[str, Any]]):
+    """Prompts with the columns the reward functions read."""
+    import datasets
+
+    missing = [c for c in REWARD_COLUMNS if c not in rows[0]]
+    if missing:
+        raise SctError(f"the RL data needs the columns {', '.join(REWARD_COLUMNS)} of 'sct data build' "
+                       f"(missing: {', '.join(missing)})")
+    extra = ("domain_pddl",) if "domain_pddl" in rows[0] else ()
+    return datasets.Dataset.from_list(
+        [{"prompt": prompt_messages(r), **{c: r[c] for c in REWARD_COLUMNS + extra}} for r in rows]
+    )

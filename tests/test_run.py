@@ -1,0 +1,279 @@
+"""``sct run``: the whole pipeline at toy scale, its report, resuming, and config errors."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("trl")
+
+from click.testing import CliRunner  # noqa: E402
+
+from sct_cli.main import cli  # noqa: E402
+from sct_run.config import RunConfig, load_run_config  # noqa: E402
+from sct_sdk.configs import merge  # noqa: E402
+from sct_sdk.errors import ConfigError, SctError  # noqa: E402
+from sct_train.cli import parse_overrides  # noqa: E402
+
+#: the embedded default shrunk to seconds: 24 problems, a 1-layer model, a few steps per stage
+TOY = ["data.n=24", "data.workers=1", "base_model.hidden_size=32", "base_model.num_layers=1",
+       "base_model.num_heads=2", "base_model.vocab_size=600", "sft.max_steps=4", "sft.save_steps=2",
+       "sft.logging_steps=1", "rl.max_steps=2", "rl.save_steps=1", "rl.sampling.max_new_tokens=24",
+       "eval.n=3", "eval.max_tokens=40"]
+
+
+def toy_args(out, *extra):
+    args = ["run", "--out", str(out)]
+    for value in (*TOY, *extra):
+        args += ["--set", value]
+    return args
+
+
+@pytest.fixture(scope="module")
+def toy_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run") / "toy"
+    result = CliRunner().invoke(cli, toy_args(out))
+    assert result.exit_code == 0, result.output
+    return out, result
+
+
+def test_run_writes_the_report(toy_run):
+    out, result = toy_run
+    assert result.stdout.strip() == str(out / "report.md")
+    report = json.loads((out / "report.json").read_text())
+    assert report["recipe"]["name"] == "SCT" and report["recipe"]["stages"] == ["sft", "rl-cpo"]
+    assert [m["label"] for m in report["models"]] == ["base", "base+sft", "base+sft+rl-cpo"]
+    assert [r["label"] for r in report["results"]] == ["base", "base+sft", "base+sft+rl-cpo"]
+    assert report["data"]["cot"] == "none" and report["data"]["train"] == 24
+    for run in report["results"]:
+        assert run["overall"]["n"] == 3 and run["method"] == "direct"
+    records = (out / "eval" / "results.jsonl").read_text().splitlines()
+    assert len(records) == 9
+    markdown = (out / "report.md").read_text()
+    assert "| model | blocksworld | overall | tokens |" in markdown
+    assert "| base+sft+rl-cpo |" in markdown and "the recipe's is `symbolic`" in markdown
+    for png in ("results.png", "training.png"):
+        assert (out / png).read_bytes()[:4] == b"\x89PNG"
+    for stage in ("1-sft", "2-rl-cpo"):
+        assert (out / "models" / stage / "final" / "config.json").is_file()
+    assert len((out / "models" / "2-rl-cpo" / "dual.jsonl").read_text().splitlines()) == 2
+    for label in ("base", "base+sft", "base+sft+rl-cpo"):
+        assert f"{label}: success rate" in result.stderr
+
+
+def test_a_second_run_resumes_every_stage(toy_run):
+    out, _ = toy_run
+    trained = (out / "models" / "1-sft" / "train.json").stat().st_mtime_ns
+    again = CliRunner().invoke(cli, toy_args(out))
+    assert again.exit_code == 0, again.output
+    for stage in ("domain", "data", "base", "train:1-sft", "train:2-rl-cpo", "eval"):
+        assert f"{stage}: done before (resumed)" in again.stderr
+    assert (out / "models" / "1-sft" / "train.json").stat().st_mtime_ns == trained
+    assert len((out / "eval" / "results.jsonl").read_text().splitlines()) == 9
+
+
+def test_another_config_in_the_same_folder_is_refused(toy_run):
+    out, _ = toy_run
+    result = CliRunner().invoke(cli, toy_args(out, "sft.learning_rate=0.5"))
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"error: {out} holds a run with another config; choose another --out or the same config"
+
+
+KILL_IN_SFT = """
+import os, signal, sys
+from sct_sdk import Sct
+from sct_run.config import load_run_config
+from sct_run.pipeline import Pipeline
+from sct_train.cli import parse_overrides
+def progress(stage, done, total, info):
+    if stage == "train:1-sft" and done == 3:
+        os.kill(os.getpid(), signal.SIGKILL)
+Pipeline(Sct(), load_run_config(None, parse_overrides(tuple(sys.argv[2:]))), sys.argv[1], progress=progress).run()
+"""
+
+
+def test_a_run_killed_during_training_resumes_there(tmp_path):
+    out = tmp_path / "killed"
+    killed = subprocess.run([sys.executable, "-c", KILL_IN_SFT, str(out), *TOY], capture_output=True, text=True)
+    assert killed.returncode == -9, killed.stderr[-2000:]
+    stages = [json.loads(line)["id"] for line in (out / "stages.jsonl").read_text().splitlines()]
+    assert stages == ["domain", "data", "base"]
+    assert (out / "models" / "1-sft" / "checkpoint-2").is_dir()
+    result = CliRunner().invoke(cli, toy_args(out))
+    assert result.exit_code == 0, result.output
+    sft = json.loads((out / "models" / "1-sft" / "train.json").read_text())
+    assert sft["resumed_from"] == "checkpoint-2" and sft["global_step"] == 4
+    assert "data: done before (resumed)" in result.stderr and "train:1-sft: done\n" in result.stderr
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"data": {"nn": 3}}, "config field 'data.nn': unknown field (allowed: mix, n, held_out, cot"),
+    ({"data": {"cot": "poetry"}}, "config field 'data.cot': 'poetry' is not allowed (allowed: symbolic, symbol-only, llm, none)"),
+    ({"data": {"held_out": 0}}, "config field 'data.held_out': 0.0 is not in (0, 1)"),
+    ({"sft": {"learning_rate": "x"}}, "config field 'sft.learning_rate': expected a number, got 'x'"),
+    ({"rl": {"model": "m"}}, "config field 'rl.model': is set by the pipeline; leave it out of the config"),
+    ({"rl": {"num_generations": 3}}, "config field 'rl.num_generations': 3 does not divide the batch"),
+    ({"base_model": {"tokenizer": "char"}}, "config field 'base_model.tokenizer': 'char' is not allowed (allowed: bpe, word)"),
+    ({"eval": {"suites": 3}}, "config field 'eval.suites': expected a list, got 3"),
+    ({"recipes": "SCT"}, "config field 'recipes': unknown field (allowed: recipe, teacher, domain"),
+])
+def test_config_errors_name_the_field(overrides, message):
+    with pytest.raises(ConfigError) as info:
+        load_run_config(None, overrides)
+    assert message in str(info.value)
+
+
+def test_config_file_errors_start_with_the_file(tmp_path):
+    config = tmp_path / "run.toml"
+    config.write_text('recipe = "SCT"\n[sft]\nepochs = "many"\n')
+    result = CliRunner().invoke(cli, ["run", "--config", str(config), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"error: {config}: config field 'sft.epochs': expected a number, got 'many'"
+    config.write_text('[sft]\nepochs = 1\n')
+    loaded = load_run_config(str(config))
+    assert loaded.sft == {"epochs": 1} and loaded.trainer("sft", "m", "d", "o").learning_rate == 1e-5  # the paper's
+
+
+def test_recipe_problems_are_reported_before_any_work(tmp_path):
+    runner = CliRunner()
+    unknown = runner.invoke(cli, ["run", "--recipe", "SCT_PPO", "--out", str(tmp_path / "a")])
+    assert unknown.exit_code == 2 and "unknown recipe 'SCT_PPO' (available: 30B-Distill, Majority-Vote" in unknown.stderr
+    teacher = runner.invoke(cli, ["run", "--recipe", "30B-Distill", "--out", str(tmp_path / "b")])
+    assert teacher.exit_code == 2
+    assert "config field 'teacher': recipe '30B-Distill' distils CoT from a teacher" in teacher.stderr
+    distill = runner.invoke(cli, ["run", "--recipe", "Self-Distill", "--out", str(tmp_path / "c")])
+    assert "config field 'base_model.path'" in distill.stderr
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_embedded_default_is_the_cpu_scale_sct_recipe():
+    config = load_run_config(None)
+    assert isinstance(config, RunConfig) and config.recipe == "SCT" and config.data.cot == "none"
+    assert config.domain.name == "blocksworld" and config.base_model.path is None
+    assert config.trainer("rl", "m", "d", "o").objective == "cpo"
+    with pytest.raises(SctError):
+        load_run_config(str(Path("/nonexistent/run.toml")))
+
+
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+
+
+def test_configs_folder_holds_the_embedded_default_and_loadable_paper_configs():
+    assert load_run_config(str(CONFIGS / "run-default.toml")) == load_run_config(None)
+    paper = load_run_config(str(CONFIGS / "run-paper.toml"))
+    assert paper.data.mix == "paper" and paper.base_model.path == "Qwen/Qwen3-4B"
+    sft = paper.trainer("sft", "m", "d", "o")
+    assert (sft.epochs, sft.learning_rate, sft.per_device_batch_size, sft.gradient_accumulation_steps) == (5, 1e-5, 2, 2)
+    rl = paper.trainer("rl", "m", "d", "o")
+    assert (rl.learning_rate, rl.beta, rl.cost_limit, rl.sampling.temperature) == (1e-6, 0.1, 0.25, 0.6)
+    from sct_sdk.configs import load_config
+    from sct_train.settings import DPOSettings, RLSettings, SFTSettings
+
+    for name, cls in (("paper-sft", SFTSettings), ("paper-cpo", RLSettings), ("paper-dpo", DPOSettings)):
+        assert load_config(cls, CONFIGS / f"{name}.toml").learning_rate in (1e-5, 1e-6)
+
+
+PAPER_ROWS = ["SCT", "SCT_SFT", "SCT_CPO", "SCT_DPO", "SCT_LCCS", "SCT_Symbol", "Self-Distill", "30B-Distill",
+              "Prompt-CoT", "Majority-Vote"]
+
+
+def test_recipe_list_through_python_m_sct_cli():
+    done = subprocess.run([sys.executable, "-m", "sct_cli", "recipe", "list", "--json"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    recipes = {r["name"]: r for r in json.loads(done.stdout)}
+    assert list(recipes) == PAPER_ROWS
+    assert [s["kind"] for s in recipes["SCT"]["stages"]] == ["sft", "rl"] and recipes["SCT"]["cot"] == "symbolic"
+    assert recipes["SCT_LCCS"]["stages"] == [{"kind": "rl", "objective": "lccs"}]
+    assert recipes["SCT_Symbol"]["cot"] == "symbol-only" and recipes["30B-Distill"]["cot_author"] == "teacher"
+    assert recipes["Majority-Vote"]["stages"] == [] and recipes["Majority-Vote"]["method"] == "majority-vote"
+
+
+def test_recipe_and_stage_values_are_checked():
+    from sct_sdk.recipes import Recipe, Stage
+
+    with pytest.raises(SctError, match="an rl stage needs an objective out of cpo, lccs, success, not 'ppo'"):
+        Stage("rl", "ppo")
+    with pytest.raises(SctError, match="unknown stage kind 'rlhf' \\(allowed: sft, rl, dpo\\)"):
+        Stage("rlhf")
+    with pytest.raises(SctError, match="an sft stage needs training data"):
+        Recipe("x", "y", stages=(Stage("sft"),))
+    with pytest.raises(SctError, match="cot_author goes with cot='llm' only"):
+        Recipe("x", "y", cot="llm", stages=(Stage("sft"),))
+
+
+def test_an_induced_domain_runs_through_the_whole_pipeline(tmp_path):
+    """With domain.induce_model set, the model's domain (here a scripted reply) is induced,
+    training problems are random walks from the demonstrated tasks, and the rows carry the
+    domain so that rewards and evaluation need no built-in domain."""
+    from sct_sdk import Sct, create_plugin_manager, hookimpl
+    from sct_run.pipeline import Pipeline
+
+    from .test_induce import BLOCKS, ScriptedModel, demonstrations, fenced
+
+    induced = BLOCKS.replace("(domain blocksworld)", "(domain induced-blocks)")
+
+    class Plugin:
+        @hookimpl
+        def sct_register_models(self, register):
+            register(ScriptedModel(fenced(induced), name="scripted/induce"))
+
+    demos = tmp_path / "demos.json"
+    demos.write_text(json.dumps(demonstrations()))
+    overrides = {"domain": {"induce_model": "scripted/induce", "demos": str(demos)}}
+    for value in TOY:
+        overrides = merge(overrides, parse_overrides((value,)))
+    overrides = merge(overrides, {"data": {"n": 12, "max_length": 4, "held_out": 0.2}, "rl": {"max_steps": 1}, "eval": {"n": 2}})
+    sct = Sct(create_plugin_manager(plugins=[Plugin()]))
+    report = Pipeline(sct, load_run_config(None, overrides), tmp_path / "out").run()
+    assert report["domain"]["source"] == "induced" and report["domain"]["name"] == "induced-blocks"
+    assert len(report["domain"]["seeds"]) == 3  # two demonstrations and the extra problem
+    rows = [json.loads(line) for line in (tmp_path / "out" / "data" / "train.jsonl").read_text().splitlines()]
+    assert len(rows) == 12 and {r["domain"] for r in rows} == {"induced-blocks"}
+    assert all("(domain induced-blocks)" in r["domain_pddl"] for r in rows)
+    assert [r["overall"]["n"] for r in report["results"]] == [2, 2, 2]
+    assert json.loads((tmp_path / "out" / "domain" / "induction.json").read_text())["status"] == "success"
+
+
+def test_distillation_recipes_choose_who_writes_the_cot(tmp_path):
+    from sct_sdk import Sct
+    from sct_run.pipeline import Pipeline
+
+    sct = Sct()
+    teacher = Pipeline(sct, load_run_config(None, {"recipe": "30B-Distill", "teacher": "ollama/qwen3:30b",
+                                                   "data": {"cot": "llm"}}), tmp_path / "a")
+    assert (teacher.cot, teacher.cot_author) == ("llm", "ollama/qwen3:30b")
+    itself = Pipeline(sct, load_run_config(None, {"recipe": "Self-Distill", "base_model": {"path": "/models/qwen3-4b"},
+                                                  "data": {"cot": "llm"}}), tmp_path / "b")
+    assert (itself.cot, itself.cot_author) == ("llm", "/models/qwen3-4b")
+    plain = Pipeline(sct, load_run_config(None), tmp_path / "c")
+    assert (plain.cot, plain.cot_author) == ("none", None)
+    with pytest.raises(ConfigError, match="data.cot = 'llm' needs a model to write the CoT: set teacher"):
+        Pipeline(sct, load_run_config(None, {"data": {"cot": "llm"}}), tmp_path / "d")
+
+
+def test_the_paper_mix_as_training_data(tmp_path):
+    from sct_eval import load_tasks
+    from sct_sdk import Sct
+    from sct_run.pipeline import Pipeline
+
+    sct = Sct()
+    pipeline = Pipeline(sct, load_run_config(None, {"data": {"mix": "paper", "n": 30, "workers": 1}}), tmp_path)
+    data = pipeline._data(pipeline._domain())
+    assert (data["train"], data["cot"]) == (30, "none")
+    # 30 = 16 hard + 10 reorder + 4 align (largest remainder); held out at each entry's own ratio
+    assert data["held_out"] == round(16 * 340 / 3048) + round(10 * 227 / 2038) + round(4 * 80 / 719) == 3
+    suites = [t.suite for t in load_tasks(sct, data["folder"])]
+    assert sorted(suites) == ["hard", "hard", "reorder"]
+
+
+def test_an_inference_baseline_recipe_trains_nothing(tmp_path):
+    result = CliRunner().invoke(cli, toy_args(tmp_path / "cot", "eval.n=2") + ["--recipe", "Prompt-CoT"])
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "cot" / "report.json").read_text())
+    assert [m["label"] for m in report["models"]] == ["base"] and report["recipe"]["stages"] == []
+    assert [(r["label"], r["method"]) for r in report["results"]] == [("base", "prompt-cot")]
+    assert not (tmp_path / "cot" / "models" / "1-sft").exists()
+    assert "none (inference baseline)" in (tmp_path / "cot" / "report.md").read_text()
