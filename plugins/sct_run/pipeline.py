@@ -184,6 +184,7 @@ class Pipeline:
     def _train(self, stage, name: str, previous: dict[str, Any], data: dict[str, Any]) -> dict[str, Any]:
         from sct_train.dpo import train_dpo
         from sct_train.rl import train_rl
+        from sct_train.runtime import progress_info
         from sct_train.sft import train_sft
 
         settings = self.config.trainer(stage.kind, previous["model"], data["folder"],
@@ -192,9 +193,7 @@ class Pipeline:
             settings = replace(settings, objective=stage.objective)
 
         def progress(step: int, total: int, logs: dict[str, Any]) -> None:
-            info = logs.get("stage") or "  ".join(f"{k} {logs[k]:.3g}" for k in ("loss", "reward", "cpo/multiplier")
-                                                   if isinstance(logs.get(k), (int, float)))
-            self.progress(f"train:{name}", step, total, info)
+            self.progress(f"train:{name}", step, total, progress_info(logs))
 
         if stage.kind == "sft":
             summary = train_sft(settings, progress=progress)

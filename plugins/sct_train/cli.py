@@ -79,6 +79,7 @@ def run_training(kind: str, settings: Any) -> dict[str, Any]:
 
     from .dpo import train_dpo
     from .rl import train_rl
+    from .runtime import progress_info
     from .sft import train_sft
 
     console = Console(stderr=True)
@@ -87,9 +88,7 @@ def run_training(kind: str, settings: Any) -> dict[str, Any]:
     task = bar.add_task(kind, total=None, info="")
 
     def progress(step: int, total: int, logs: dict[str, Any]) -> None:
-        info = logs.get("stage") or "  ".join(f"{k} {logs[k]:.3g}" for k in ("loss", "reward", "cpo/multiplier")
-                                               if isinstance(logs.get(k), (int, float)))
-        bar.update(task, completed=step, total=total or None, info=info)
+        bar.update(task, completed=step, total=total or None, info=progress_info(logs))
 
     trainer = {"sft": train_sft, "rl": train_rl, "dpo": train_dpo}[kind]
     with bar:

@@ -18,9 +18,10 @@ from sct_sdk.errors import SctError
 from sct_sdk.resultlog import ResultLog
 
 from .rows import answer_text, load_rows, prompt_messages
-from .runtime import common_args, finished, load_tokenizer, peft_config
+from .runtime import (
+    Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
+)
 from .settings import DPOSettings
-from .sft import Progress, progress_callbacks, run_trainer
 
 PAIRS = "pairs.jsonl"
 

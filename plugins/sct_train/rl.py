@@ -9,9 +9,11 @@ from sct_sdk import Sct
 
 from .dual import DualAscent
 from .rows import load_rows, rl_dataset
-from .runtime import common_args, finished, last_checkpoint, load_tokenizer, peft_config
+from .runtime import (
+    Progress, common_args, finished, last_checkpoint, load_tokenizer, peft_config, progress_callbacks,
+    run_trainer,
+)
 from .settings import RLSettings
-from .sft import Progress, progress_callbacks, run_trainer
 
 #: the multiplier's log, per optimizer step (objective "cpo")
 DUAL_LOG = "dual.jsonl"

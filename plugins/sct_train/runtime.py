@@ -6,8 +6,10 @@ import json
 import os
 import re
 import shutil
+import time
+from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from sct_sdk.errors import SctError
 
@@ -17,6 +19,9 @@ from .settings import TrainSettings
 FINAL = "final"
 #: what a finished stage wrote besides the model (metrics, throughput, settings)
 SUMMARY = "train.json"
+
+#: ``progress(step, total_steps, logs)`` after each logging step
+Progress = Callable[[int, int, dict[str, Any]], None]
 
 
 def quiet_libraries() -> None:
@@ -147,3 +152,47 @@ def load_tokenizer(model: str):
     if tokenizer.pad_token is None:
         tokenizer.pad_token = tokenizer.eos_token
     return tokenizer
+
+
+def run_trainer(trainer: Any, settings: Any, kind: str, extra: dict[str, Any]) -> dict[str, Any]:
+    """Train (from the last checkpoint, if any), save ``final/`` and the summary; return it."""
+    from transformers.trainer_callback import PrinterCallback
+
+    trainer.remove_callback(PrinterCallback)  # logs go to train.json and the caller's progress
+    checkpoint = last_checkpoint(settings.output_dir)
+    start_step = int(checkpoint.name.split("-")[1]) if checkpoint else 0
+    started = time.perf_counter()
+    output = trainer.train(resume_from_checkpoint=str(checkpoint) if checkpoint else None)
+    runtime = time.perf_counter() - started
+    history = trainer.state.log_history
+    summary = {
+        "kind": kind,
+        "settings": asdict(settings),
+        "resumed_from": checkpoint.name if checkpoint else None,
+        "global_step": trainer.state.global_step,
+        "train_loss": output.training_loss,
+        "throughput": throughput(history, runtime, start_step),
+        "log": history,
+        "model": str(Path(settings.output_dir) / FINAL),
+        **extra,
+    }
+    save_final(trainer, settings.output_dir, summary)
+    return summary
+
+
+def progress_info(logs: dict[str, Any]) -> str:
+    """A short line for a progress bar from one trainer log entry."""
+    return logs.get("stage") or "  ".join(f"{k} {logs[k]:.3g}" for k in ("loss", "reward", "cpo/multiplier")
+                                          if isinstance(logs.get(k), (int, float)))
+
+
+def progress_callbacks(progress: Progress | None) -> list:
+    if progress is None:
+        return []
+    from transformers import TrainerCallback
+
+    class _Progress(TrainerCallback):
+        def on_log(self, args, state, control, logs=None, **kwargs):
+            progress(state.global_step, state.max_steps, dict(logs or {}))
+
+    return [_Progress()]

@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import time
-from dataclasses import asdict
-from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from .rows import load_rows, sft_dataset
-from .runtime import FINAL, common_args, finished, last_checkpoint, load_tokenizer, peft_config, save_final, throughput
+from .runtime import (
+    Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
+)
 from .settings import SFTSettings
-
-#: ``progress(step, total_steps, logs)`` after each logging step
-Progress = Callable[[int, int, dict[str, Any]], None]
 
 
 def train_sft(settings: SFTSettings, progress: Progress | None = None) -> dict[str, Any]:
@@ -39,41 +35,3 @@ def sft_trainer(settings: SFTSettings, progress: Progress | None = None) -> tupl
                          processing_class=load_tokenizer(settings.model), peft_config=peft_config(settings),
                          callbacks=progress_callbacks(progress))
     return trainer, rows
-
-
-def run_trainer(trainer: Any, settings: Any, kind: str, extra: dict[str, Any]) -> dict[str, Any]:
-    """Train (from the last checkpoint, if any), save ``final/`` and the summary; return it."""
-    from transformers.trainer_callback import PrinterCallback
-
-    trainer.remove_callback(PrinterCallback)  # logs go to train.json and the caller's progress
-    checkpoint = last_checkpoint(settings.output_dir)
-    start_step = int(checkpoint.name.split("-")[1]) if checkpoint else 0
-    started = time.perf_counter()
-    output = trainer.train(resume_from_checkpoint=str(checkpoint) if checkpoint else None)
-    runtime = time.perf_counter() - started
-    history = trainer.state.log_history
-    summary = {
-        "kind": kind,
-        "settings": asdict(settings),
-        "resumed_from": checkpoint.name if checkpoint else None,
-        "global_step": trainer.state.global_step,
-        "train_loss": output.training_loss,
-        "throughput": throughput(history, runtime, start_step),
-        "log": history,
-        "model": str(Path(settings.output_dir) / FINAL),
-        **extra,
-    }
-    save_final(trainer, settings.output_dir, summary)
-    return summary
-
-
-def progress_callbacks(progress: Progress | None) -> list:
-    if progress is None:
-        return []
-    from transformers import TrainerCallback
-
-    class _Progress(TrainerCallback):
-        def on_log(self, args, state, control, logs=None, **kwargs):
-            progress(state.global_step, state.max_steps, dict(logs or {}))
-
-    return [_Progress()]
