@@ -86,6 +86,7 @@ def main() -> None:
     from sct_sdk.configs import from_mapping
     from sct_train.runtime import quiet_libraries
     from sct_train.settings import RLSettings, SFTSettings
+    from sct_train.sft import train_sft
 
     quiet_libraries()
     out = Path(args.out)
@@ -99,8 +100,6 @@ def main() -> None:
         settings = from_mapping(SFTSettings, {**DEFAULT_SFT, "max_length": 4096, "epochs": args.epochs,
                                               "model": base, "data": str(folders[cot]),
                                               "output_dir": str(out / f"sft-{cot}")})
-        from sct_train.sft import train_sft
-
         summaries[f"SFT {cot}"] = train_sft(settings)
         models[f"SFT {cot}"] = summaries[f"SFT {cot}"]["model"]
         console.print(f"SFT {cot}: {summaries[f'SFT {cot}']['throughput']['seconds']:.0f} s")
@@ -129,19 +128,28 @@ def main() -> None:
                       str(overall["failures"]["invalid-step"]), f"{time.perf_counter() - t0:.0f}")
     console.print(table)
 
+    # throughput side by side, measured now under the same machine load: sct's SFT step (trl)
+    # against the plain loop, 10 steps each on the same model, rows and batch size
+    paired = from_mapping(SFTSettings, {**DEFAULT_SFT, "max_steps": 10, "save_steps": 1000, "logging_steps": 1,
+                                        "model": base, "data": str(folders["none"]),
+                                        "output_dir": str(out / "throughput-sft")})
+    import shutil
+
+    shutil.rmtree(paired.output_dir, ignore_errors=True)
+    sct_rate = train_sft(paired)["throughput"]["tokens_per_second"]
     peer = plain_torch_tokens_per_second(base, folders["none"])
-    speed = Table(title="training throughput (tokens/s, prompt + completion, 2 CPU cores)")
-    for column in ("stage", "steps", "seconds", "tokens/s", "plain PyTorch loop tokens/s", "sct / plain"):
+    speed = Table(title="training throughput (tokens/s: prompt + completion tokens through forward and backward)")
+    for column in ("stage", "steps", "seconds", "tokens/s"):
         speed.add_column(column, justify="right")
     for label, summary in summaries.items():
         t = summary["throughput"]
-        ratio = f"{t['tokens_per_second'] / peer:.2f}" if label == "SFT none" else "-"
-        speed.add_row(label, str(t["steps"]), f"{t['seconds']:.0f}", f"{t['tokens_per_second']:.0f}",
-                      f"{peer:.0f}" if label == "SFT none" else "-", ratio)
+        speed.add_row(label, str(t["steps"]), f"{t['seconds']:.0f}", f"{t['tokens_per_second']:.0f}")
     console.print(speed)
+    console.print(f"same load, 10 steps of batch 8 (plan-only rows): sct SFT (trl) {sct_rate:.0f} tokens/s, "
+                  f"plain PyTorch loop {peer:.0f} tokens/s: sct / plain = {sct_rate / peer:.2f}")
     (out / "learning_curve.json").write_text(json.dumps(
         {"results": results, "throughput": {k: s["throughput"] for k, s in summaries.items()},
-         "plain_torch_tokens_per_second": peer, "args": vars(args)}, indent=2, default=str))
+         "paired_sft_tokens_per_second": sct_rate, "plain_torch_tokens_per_second": peer, "args": vars(args)}, indent=2, default=str))
     console.print(f"total {time.perf_counter() - started:.0f} s; {out / 'learning_curve.json'}")
 
 
