@@ -250,3 +250,37 @@ def test_reward_columns_are_required_for_rl(base_model, tmp_path):
                                              {"role": "assistant", "content": "y"}]}) + "\n")
     with pytest.raises(SctError, match="the RL data needs the columns domain, problem_pddl, plan"):
         train_rl(RLSettings(model=base_model, data=str(rows), output_dir=str(tmp_path / "rl")), Sct())
+
+
+KILL_RL_AT_STEP_2 = """
+import os, signal, sys
+from sct_train.settings import RLSettings, SamplingSettings
+from sct_train.rl import train_rl
+def progress(step, total, logs):
+    if step == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
+train_rl(RLSettings(model=sys.argv[1], data=sys.argv[2], output_dir=sys.argv[3], max_steps=3, save_steps=1,
+                    logging_steps=1, learning_rate=1e-4, multiplier_lr=0.1,
+                    sampling=SamplingSettings(max_new_tokens=16)), progress=progress)
+"""
+
+
+def test_cpo_killed_mid_run_resumes_with_its_multiplier(sft_run, plan_data, tmp_path):
+    _, sft = sft_run
+    out = tmp_path / "rl-killed"
+    done = subprocess.run([sys.executable, "-c", KILL_RL_AT_STEP_2, sft["model"], str(plan_data), str(out)],
+                          capture_output=True, text=True)
+    assert done.returncode == -9, done.stderr[-2000:]
+    before = [json.loads(line) for line in (out / DUAL_LOG).read_text().splitlines()]
+    assert [e["step"] for e in before] == [1, 2]  # step 2 was logged, its checkpoint never written
+    assert not (out / "checkpoint-2").exists()
+    summary = train_rl(RLSettings(model=sft["model"], data=str(plan_data), output_dir=str(out), max_steps=3,
+                                  save_steps=1, logging_steps=1, learning_rate=1e-4, multiplier_lr=0.1,
+                                  sampling=SamplingSettings(max_new_tokens=16)))
+    assert summary["resumed_from"] == "checkpoint-1" and summary["global_step"] == 3
+    after = [json.loads(line) for line in (out / DUAL_LOG).read_text().splitlines()]
+    assert [e["step"] for e in after] == [1, 2, 3] and after[0] == before[0]
+    multiplier = before[0]["multiplier"]  # the resumed run continues from step 1's multiplier
+    for entry in after[1:]:
+        multiplier = max(0.0, multiplier + 0.1 * (entry["cost"] - 0.25))
+        assert entry["multiplier"] == pytest.approx(multiplier)
