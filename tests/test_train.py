@@ -237,11 +237,17 @@ def test_cli_train_sft_with_overrides_and_errors(base_model, plan_data, tmp_path
     assert "Traceback" not in bad.output + typo.output
 
 
-def test_precision_needs_a_gpu_for_bf16(base_model, plan_data, tmp_path):
-    if torch.cuda.is_available():
-        pytest.skip("a GPU is present")
+def test_precision_follows_the_devices(base_model, plan_data, tmp_path, monkeypatch):
+    from sct_train.runtime import precision_args
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    assert precision_args("auto") == {"use_cpu": True, "bf16": False, "fp16": False}
     with pytest.raises(SctError, match="precision 'bf16' needs a GPU; use 'auto' or 'fp32' on CPU"):
         train_sft(small(SFTSettings, base_model, plan_data, tmp_path / "bf16", precision="bf16"))
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "is_bf16_supported", lambda: True)
+    assert precision_args("auto") == {"use_cpu": False, "bf16": True, "fp16": False}
+    assert precision_args("fp16") == {"use_cpu": False, "bf16": False, "fp16": True}
 
 
 def test_reward_columns_are_required_for_rl(base_model, tmp_path):

@@ -34,20 +34,7 @@ def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: i
             raise SctError(f"no plugin provides a problem generator for domain '{domain}'; "
                            "use --sampler random-walk with --problem FILE")
         return Mix(domain, (MixEntry(domain, n, held, suite=suites[0].name, **lengths),), seed)
-    if Path(domain).is_file():
-        domain_text = _read(domain)
-    elif domain in sct.domain_sources:
-        from sct_suites.catalog import BuiltinDomain
-
-        source = sct.domain_sources.get(domain)
-        if not isinstance(source, BuiltinDomain):
-            raise SctError(f"domain source '{domain}' has no PDDL file; give the domain as a PDDL file")
-        from sct_suites.catalog import domain_text as builtin_text
-
-        domain_text = builtin_text(source.filename)
-    else:
-        known = ", ".join(sct.domain_sources.names())
-        raise SctError(f"unknown domain '{domain}': neither a file nor a domain source (available: {known})")
+    domain_text = domain_text_of(sct, domain)
     if problems:
         seeds = tuple(_read(p) for p in problems)
     elif suites:  # initial states drawn by the plugin's generator
@@ -58,3 +45,18 @@ def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: i
     walk = WalkSource(domain_text, seeds, scramble=scramble, goal=goal)
     name = sct.parse_domain(domain_text).name
     return Mix(name, (MixEntry(name, n, held, walk=walk, **lengths),), seed)
+
+
+def domain_text_of(sct, domain: str) -> str:
+    """The PDDL text of ``domain``: a file, or a built-in domain source of that name."""
+    if Path(domain).is_file():
+        return _read(domain)
+    if domain in sct.domain_sources:
+        from sct_suites.catalog import BuiltinDomain, domain_text
+
+        source = sct.domain_sources.get(domain)
+        if not isinstance(source, BuiltinDomain):
+            raise SctError(f"domain source '{domain}' has no PDDL file; give the domain as a PDDL file")
+        return domain_text(source.filename)
+    known = ", ".join(sct.domain_sources.names())
+    raise SctError(f"unknown domain '{domain}': neither a file nor a domain source (available: {known})")

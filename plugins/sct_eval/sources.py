@@ -9,12 +9,12 @@ suites of the paper's Table 1.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import read_jsonl
 from sct_sdk.model import Domain, Task
 
 if TYPE_CHECKING:
@@ -106,17 +106,7 @@ def _from_suite(sct: "Sct", name: str, n: int | None, seed: int) -> list[EvalTas
 
 def _from_folder(sct: "Sct", folder: Path, n: int | None) -> list[EvalTask]:
     jsonl = folder / "suite.jsonl"
-    try:
-        lines = jsonl.read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise SctError(f"{jsonl}: cannot read: {exc.strerror}") from None
-    rows = []
-    for number, line in enumerate(lines, 1):
-        if line.strip():
-            try:
-                rows.append(json.loads(line))
-            except ValueError:
-                raise SctError(f"{jsonl}:{number}: not a JSON row") from None
+    rows = read_jsonl(jsonl)
     rows.sort(key=lambda r: r.get("index", 0))
     if n is not None:
         rows = rows[:n]
@@ -141,26 +131,23 @@ def _from_dataset(sct: "Sct", jsonl: Path, n: int | None) -> list[EvalTask]:
     domains: dict[str, Domain] = {}
     out: list[EvalTask] = []
     taken: dict[str, int] = {}
-    for number, line in enumerate(_read(jsonl).splitlines(), 1):
-        if not line.strip():
-            continue
+    for number, row in enumerate(read_jsonl(jsonl), 1):
+        where = f"{jsonl}:{number}"
         try:
-            row = json.loads(line)
             suite = row["suite"]
             if n is not None and taken.get(suite, 0) >= n:
                 continue
             name = row["domain"]
             if name not in domains:
-                domains[name] = (sct.parse_domain(row["domain_pddl"], f"{jsonl}:{number}") if "domain_pddl" in row
+                domains[name] = (sct.parse_domain(row["domain_pddl"], where) if "domain_pddl" in row
                                  else sct.domain_sources.get(name).load_domain())
-            problem = sct.parse_problem(row["problem_pddl"], domains[name], f"{jsonl}:{number}")
-        except ValueError:
-            raise SctError(f"{jsonl}:{number}: not a JSON row") from None
+            problem = sct.parse_problem(row["problem_pddl"], domains[name], where)
+            task = EvalTask(row["id"], suite, taken.get(suite, 0), row["bucket"], int(row["optimal_length"]), 0,
+                            Task(domains[name], problem))
         except KeyError as exc:
-            raise SctError(f"{jsonl}:{number}: the row lacks the field {exc}") from None
-        out.append(EvalTask(row["id"], suite, taken.get(suite, 0), row["bucket"], int(row["optimal_length"]), 0,
-                            Task(domains[name], problem)))
-        taken[suite] = taken.get(suite, 0) + 1
+            raise SctError(f"{where}: the row lacks the field {exc}") from None
+        out.append(task)
+        taken[suite] = task.index + 1
     return out
 
 

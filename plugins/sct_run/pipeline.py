@@ -19,6 +19,7 @@ from typing import Any, Callable
 from sct_sdk import Sct
 from sct_sdk.configs import to_mapping
 from sct_sdk.errors import ConfigError, SctError
+from sct_sdk.files import write_json_atomic
 from sct_sdk.recipes import Recipe
 from sct_sdk.resultlog import ResultLog
 
@@ -73,7 +74,7 @@ class Pipeline:
             if json.loads(marker.read_text(encoding="utf-8")) != json.loads(json.dumps(wanted)):
                 raise SctError(f"{self.out} holds a run with another config; choose another --out or the same config")
         else:
-            _write_json(marker, wanted)
+            write_json_atomic(marker, wanted)
 
     # --- the stages ---------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
@@ -110,7 +111,9 @@ class Pipeline:
         cfg = self.config.domain
         if cfg.induce_model:
             return self._induce(folder)
-        text = _domain_text(self.sct, cfg.name)
+        from sct_data.domain_mix import domain_text_of
+
+        text = domain_text_of(self.sct, cfg.name)
         domain = self.sct.parse_domain(text, cfg.name)
         (folder / "domain.pddl").write_text(text, encoding="utf-8")
         builtin = not Path(cfg.name).is_file()
@@ -125,7 +128,7 @@ class Pipeline:
         description = _read(cfg.description) if cfg.description else ""
         source = load_input(description, _read(cfg.demos), cfg.demos)
         result = induce(self.sct, self.sct.model(cfg.induce_model), source, InductionOptions(max_repairs=cfg.max_repairs))
-        _write_json(folder / "induction.json", result.to_dict())
+        write_json_atomic(folder / "induction.json", result.to_dict())
         if not result.success:
             raise SctError(f"domain induction with {cfg.induce_model}: {result.message}")
         (folder / "domain.pddl").write_text(result.domain_text, encoding="utf-8")
@@ -223,17 +226,6 @@ class Pipeline:
                 "files": {k: str(v) for k, v in result.files.items()}}
 
 
-def _domain_text(sct: Sct, name: str) -> str:
-    if Path(name).is_file():
-        return _read(name)
-    from sct_suites.catalog import BuiltinDomain, domain_text
-
-    source = sct.domain_sources.get(name)
-    if not isinstance(source, BuiltinDomain):
-        raise ConfigError("domain.name", f"domain source '{name}' has no PDDL file; give a PDDL file")
-    return domain_text(source.filename)
-
-
 def _parameters(folder: Path) -> int:
     from safetensors import safe_open
 
@@ -252,9 +244,3 @@ def _read(path: str) -> str:
         return Path(path).read_text(encoding="utf-8")
     except OSError as exc:
         raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
-
-
-def _write_json(path: Path, data: Any) -> None:
-    temporary = path.with_name(path.name + ".tmp")
-    temporary.write_text(json.dumps(data, indent=2, sort_keys=True, default=str) + "\n", encoding="utf-8")
-    os.replace(temporary, path)

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 from typing import Any
 
 from sct_sdk.configs import to_mapping
+from sct_sdk.files import write_text_atomic
 from sct_sdk.recipes import Recipe
 
 from .config import RunConfig
@@ -39,8 +39,8 @@ def write_report(out: Path, config: RunConfig, recipe: Recipe, domain: dict, dat
 
     plot_results(runs, report["suites"], out / "results.png")
     plot_training(models, out / "training.png")
-    _atomic_write(out / "report.json", json.dumps(report, indent=2, default=str) + "\n")
-    _atomic_write(out / "report.md", markdown(report, models))
+    write_text_atomic(out / "report.json", json.dumps(report, indent=2, default=str) + "\n")
+    write_text_atomic(out / "report.md", markdown(report, models))
     return report
 
 
@@ -101,9 +101,3 @@ def _last_values(log: list[dict]) -> dict[str, float]:
             if isinstance(value, (int, float)) and key != "step":
                 out[key] = value
     return out
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    temporary = path.with_name(path.name + ".tmp")
-    temporary.write_text(text, encoding="utf-8")
-    os.replace(temporary, path)

@@ -16,9 +16,10 @@ resumed run takes the multiplier of its checkpoint's step from it.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 from typing import Any
+
+from sct_sdk.files import write_text_atomic
 
 
 class DualAscent:
@@ -45,9 +46,7 @@ class DualAscent:
                     kept.append(entry)
         if kept:
             self.multiplier = kept[-1]["multiplier"]
-        temporary = self.log_path.with_name(self.log_path.name + ".tmp")
-        temporary.write_text("".join(json.dumps(e) + "\n" for e in kept), encoding="utf-8")
-        os.replace(temporary, self.log_path)
+        write_text_atomic(self.log_path, "".join(json.dumps(e) + "\n" for e in kept))
 
     def wrap(self, reward_fn: Any, cost_fn: Any) -> list[Any]:
         """trl reward functions (same names, so trl logs them as usual) that also record values."""

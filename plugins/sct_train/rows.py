@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import read_jsonl
 
 #: the columns the domain rewards read (docs/rewards.md); ``domain_pddl`` is optional
 REWARD_COLUMNS = ("domain", "problem_pddl", "plan")
@@ -24,7 +24,7 @@ def load_rows(data: str | Path, split: str = "train", limit: int | None = None) 
             raise SctError(f"{data}: no {split}.jsonl or {split}.parquet there (build one with: sct data build --out {data})")
     if not path.is_file():
         raise SctError(f"{data}: no such dataset folder or file")
-    rows = _read_parquet(path) if path.suffix == ".parquet" else _read_jsonl(path)
+    rows = _read_parquet(path) if path.suffix == ".parquet" else read_jsonl(path)
     if not rows:
         raise SctError(f"{path}: no rows")
     for number, row in enumerate(rows, 1):
@@ -32,18 +32,6 @@ def load_rows(data: str | Path, split: str = "train", limit: int | None = None) 
         if not isinstance(messages, list) or len(messages) < 2 or messages[-1].get("role") != "assistant":
             raise SctError(f"{path}: row {number} needs 'messages' ending in an assistant turn")
     return rows[:limit] if limit else rows
-
-
-def _read_jsonl(path: Path) -> list[dict[str, Any]]:
-    rows = []
-    with open(path, encoding="utf-8") as f:
-        for number, line in enumerate(f, 1):
-            if line.strip():
-                try:
-                    rows.append(json.loads(line))
-                except ValueError:
-                    raise SctError(f"{path}:{number}: not a JSON row") from None
-    return rows
 
 
 def _read_parquet(path: Path) -> list[dict[str, Any]]:

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import write_json_atomic
 
 from .settings import TrainSettings
 
@@ -121,9 +122,7 @@ def save_final(trainer: Any, output_dir: str | Path, summary: dict[str, Any]) ->
     trainer.processing_class.save_pretrained(staging)
     shutil.rmtree(final, ignore_errors=True)
     os.replace(staging, final)
-    temporary = out / (SUMMARY + ".tmp")
-    temporary.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n", encoding="utf-8")
-    os.replace(temporary, out / SUMMARY)
+    write_json_atomic(out / SUMMARY, summary)
     return final
 
 
