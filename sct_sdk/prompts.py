@@ -12,10 +12,15 @@ States, goals and plans are written in the paper's list format: an atom ``(on a 
 
 from __future__ import annotations
 
+import json
 import re
+from dataclasses import dataclass
+from pathlib import Path
 from string import Template
+from typing import Callable
 
-from .listformat import FINAL_PATTERN, REASON_PATTERN, format_condition, format_plan, format_state
+from .errors import SctError
+from .listformat import FINAL_PATTERN, REASON_PATTERN, format_condition, format_plan, format_state, paper_names
 from .model import Domain, Plan, Task
 
 # --- evaluation (App. B) -----------------------------------------------------------------
@@ -151,21 +156,103 @@ def chat(system: str, user: str) -> list[dict]:
     return [{"role": "system", "content": system}, {"role": "user", "content": user}]
 
 
+def task_names(task: Task) -> dict[str, str]:
+    """How ``task``'s objects are written in its prompts and target plans: the paper's
+    integers where they are unambiguous (Blocksworld: ``b3`` is ``3``), else their names."""
+    return paper_names(task.objects)
+
+
 def evaluation_messages(task: Task, general_request: str = GENERAL_REQUEST) -> list[dict]:
     """The evaluation conversation for ``task`` (also the training prompt, with a rephrased request)."""
+    names = task_names(task)
     user = evaluation_user_prompt(
         describe_predicates(task.domain),
         describe_actions(task.domain),
-        format_state(task.problem.init),
-        format_condition(task.problem.goal),
+        format_state(task.problem.init, names),
+        format_condition(task.problem.goal, names),
         general_request,
     )
     return chat(EVALUATION_SYSTEM_PROMPT, user)
 
 
+def compact_messages(task: Task, general_request: str = GENERAL_REQUEST) -> list[dict]:
+    """Only the problem: one user turn with the initial state, less its type-like facts (static
+    facts of one argument, such as ``(obj b2)``), and the goal; no domain text, no instructions
+    (``general_request`` is not used).  For models built from scratch on one domain, which learn
+    the domain from the data; static relations (``(connected a b)``) stay."""
+    from .grounding.reachability import fluent_predicates
+
+    names = task_names(task)
+    fluent = fluent_predicates(task)
+    init = [a for a in task.problem.init if a.predicate in fluent or len(a.args) != 1]
+    user = (f"Initial State: {format_state(init, names)}\n"
+            f"Goal State: {format_condition(task.problem.goal, names)}")
+    return [{"role": "user", "content": user}]
+
+
 def cot_messages(task: Task, plan: Plan, problem_setting: str) -> list[dict]:
     """The CoT-generation conversation: ``problem_setting`` describes the domain and task in words."""
+    names = task_names(task)
     user = cot_user_prompt(
-        problem_setting, format_state(task.problem.init), format_condition(task.problem.goal), format_plan(plan)
+        problem_setting, format_state(task.problem.init, names), format_condition(task.problem.goal, names),
+        format_plan(plan, names),
     )
     return chat(COT_SYSTEM_PROMPT, user)
+
+
+# --- prompt styles: how a task is put to a model, recorded with the model ------------------------
+
+
+@dataclass(frozen=True)
+class PromptStyle:
+    """A named way to put a planning task to a model; every style asks for ``<FINAL>`` plans."""
+
+    name: str
+    description: str
+    messages: Callable[..., list[dict]]  # (task, general_request=...) -> chat messages
+
+
+#: the paper's prompt is the default (pretrained models); ``compact`` suits models built from scratch
+PROMPT_STYLES: dict[str, PromptStyle] = {
+    style.name: style for style in (
+        PromptStyle("paper", "the paper's evaluation prompt: system prompt, request, predicates, actions, "
+                             "initial and goal state", evaluation_messages),
+        PromptStyle("compact", "the initial and goal state only, one user turn", compact_messages),
+    )
+}
+DEFAULT_PROMPT_STYLE = "paper"
+
+#: the file in a model directory that records how the model was trained to be prompted
+MODEL_PROMPT_FILE = "sct_prompt.json"
+
+
+def prompt_style(name: str) -> PromptStyle:
+    """The style called ``name``; an unknown name is an ``SctError`` listing the styles."""
+    if name not in PROMPT_STYLES:
+        raise SctError(f"unknown prompt style '{name}' (styles: {', '.join(PROMPT_STYLES)})")
+    return PROMPT_STYLES[name]
+
+
+def task_messages(task: Task, style: str = DEFAULT_PROMPT_STYLE, general_request: str = GENERAL_REQUEST) -> list[dict]:
+    """The chat messages for ``task`` in the prompt style ``style``."""
+    return prompt_style(style).messages(task, general_request=general_request)
+
+
+def record_prompt_style(model_dir: str | Path, style: str) -> None:
+    """Write into ``model_dir`` the prompt style the model is trained with."""
+    prompt_style(style)
+    path = Path(model_dir) / MODEL_PROMPT_FILE
+    path.write_text(json.dumps({"prompt_style": style}, indent=2) + "\n", encoding="utf-8")
+
+
+def recorded_prompt_style(model_dir: str | Path) -> str | None:
+    """The prompt style recorded in ``model_dir``, or ``None`` when it records none (or is no folder)."""
+    path = Path(model_dir) / MODEL_PROMPT_FILE
+    if not path.is_file():
+        return None
+    try:
+        style = json.loads(path.read_text(encoding="utf-8")).get("prompt_style")
+    except (ValueError, AttributeError):
+        raise SctError(f"{path}: not a prompt-style record (expected {{\"prompt_style\": NAME}})") from None
+    prompt_style(style)
+    return style

@@ -291,7 +291,8 @@ def test_empty_plan_when_the_goal_already_holds(sct, switches):
     assert any(p in overview for p in ("already hold", "satisfies every goal literal", "true from the start"))
     assert "step 0" not in conclusion and "goal" in conclusion
     assert final == "<FINAL>[]</FINAL>"
-    assert SymbolOnlyCotWriter().write(task, Plan()) == "Final state: [[on, s1]]\n\n<FINAL>[]</FINAL>"
+    # symbol-only writes objects as the prompt does: the one object s1 is the paper's integer 1
+    assert SymbolOnlyCotWriter().write(task, Plan()) == "Final state: [[on, 1]]\n\n<FINAL>[]</FINAL>"
 
 
 # --- symbol-only --------------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
@@ -121,7 +122,9 @@ def test_plan_only_targets_and_same_dataset_with_two_workers(tmp_path, built):
     config = BuildConfig(mix=small_mix(), cot="none")
     build_dataset(tmp_path / "a", config, workers=2)
     rows = read_rows(tmp_path / "a")
-    assert all(r["messages"][2]["content"] == f"<FINAL>{r['plan']}</FINAL>" for r in rows)
+    # the target writes Blocksworld objects as the paper's integers (b3 -> 3); the plan column keeps PDDL names
+    numbered = {r["id"]: re.sub(r"[a-z](\d+)", r"\1", r["plan"]) for r in rows}
+    assert all(r["messages"][2]["content"] == f"<FINAL>{numbered[r['id']]}</FINAL>" for r in rows)
     symbolic = {r["id"]: r for r in read_rows(built)}
     assert [r["id"] for r in rows] == list(symbolic)
     assert all(r["problem_pddl"] == symbolic[r["id"]]["problem_pddl"] for r in rows)
@@ -192,3 +195,39 @@ def test_public_names_resolve():
     for name in sct_data.__all__:
         assert getattr(sct_data, name) is not None
     assert set(sct_data.__all__) == {*sct_data._EXPORTS, "build_dataset"}
+
+
+def test_training_problems_may_repeat_each_other_but_never_a_held_out_one(tmp_path):
+    # 2-action stacks have two problems: one is held out, so training can only repeat the other
+    few = Mix("tiny", (MixEntry("stack2", train=3, held_out=1, suite="bw-hard-stack", max_length=2),), exclude=())
+    result = build_dataset(tmp_path / "repeats", BuildConfig(mix=few, cot="none", repeats=True))
+    held = [r["goal"] for r in result.rows if r["split"] == "held_out"]
+    train = [r["goal"] for r in result.rows if r["split"] == "train"]
+    assert len(held) == 1 and len(train) == 3 and set(train) == set(train[:1]) and held[0] not in train
+    with pytest.raises(SctError, match="draws in a row repeat problems"):  # without repeats there is no third
+        build_dataset(tmp_path / "unique", BuildConfig(mix=few, cot="none"))
+
+
+def test_held_out_tasks_take_their_draws_first():
+    from sct_data.schedule import acceptance_order
+
+    mix = Mix("m", (MixEntry("a", train=6, held_out=2, suite="bw-small"), MixEntry("b", train=2, held_out=1,
+                                                                                  suite="bw-small")), exclude=())
+    order = [(entry.name, index) for entry, index in acceptance_order(mix)]
+    splits = {e.name: mix.split_of(e) for e in mix.entries}
+    assert [splits[e][i] for e, i in order] == ["held_out"] * 2 + ["train"] * 6 + ["held_out"] + ["train"] * 2
+    assert sorted(order) == sorted((e.name, i) for e in mix.entries for i in range(e.total))
+
+
+def test_natural_lengths_keep_the_families_share_of_the_held_out_split(tmp_path):
+    from sct_data.domain_mix import single_domain_mix
+
+    mix = single_domain_mix("blocksworld", (), "auto", 60, 0.5, (1, 0, 0, 0), 1, 16, 0, 10, "changed",
+                            suite="bw-small", distribution="natural")
+    rows = build_dataset(tmp_path / "small", BuildConfig(mix=mix, cot="none", suboptimal=0, repeats=True),
+                         workers=1).rows
+    held = Counter(r["family"] for r in rows if r["split"] == "held_out")
+    assert sum(held.values()) == 60 and set(held) == {"stack", "unstack", "reorder"} and min(held.values()) >= 10
+    assert {r["plan_source"] for r in rows} == {"optimal"} and all(2 <= r["optimal_length"] <= 16 for r in rows)
+    with pytest.raises(SctError, match="no suite 'bw-hard-align' draws problems of domain 'blocksworld'"):
+        single_domain_mix("blocksworld", (), "auto", 6, 0.5, (1, 0, 0, 0), 1, 16, 0, 10, "changed", suite="bw-hard-align")

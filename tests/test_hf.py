@@ -47,11 +47,34 @@ def test_builder_writes_a_loadable_model_directory(model_dir):
     assert (loaded.config.hidden_size, loaded.config.num_hidden_layers) == (32, 2)
 
 
-def test_word_tokenizer_has_one_token_per_word_and_symbol():
+def test_word_tokenizer_has_one_token_per_word_and_argument():
     tokenizer = train_tokenizer(CORPUS, "word")
-    pieces = tokenizer.convert_ids_to_tokens(tokenizer("[[unstack, a, b]]")["input_ids"])
-    assert pieces == ["[", "[", "unstack", ",", "a", ",", "b", "]", "]"]
+    pieces = tokenizer.convert_ids_to_tokens(tokenizer("<FINAL>[[unstack, a, b], [put-down, a]]</FINAL>")["input_ids"])
+    assert pieces == ["<", "FINAL", ">[[", "unstack", ", a", ", b", "],", " [", "put-down", ", a", "]]</", "FINAL", ">"]
     assert tokenizer.convert_ids_to_tokens(tokenizer("put-down zebra")["input_ids"]) == ["put-down", "<unk>"]
+
+
+@pytest.mark.parametrize("text", [
+    "<FINAL>[[unstack, a, b], [put-down, a]]</FINAL>",
+    "(on a b)\n(clear a) (ontable b)\n(handempty)",
+    "<FINAL>[[unstack, 17, 3, 0], [put-down, 42, 99]]</FINAL>",  # integers below 100 are always known
+])
+def test_word_tokenizer_decodes_exactly_what_it_encoded(text):
+    tokenizer = train_tokenizer(CORPUS, "word")
+    ids = tokenizer(text, add_special_tokens=False)["input_ids"]
+    assert tokenizer.unk_token_id not in ids
+    assert tokenizer.decode(ids) == text
+
+
+def test_word_tokenizer_round_trips_a_chat_through_a_saved_directory(tmp_path):
+    from transformers import AutoTokenizer
+
+    train_tokenizer(CORPUS, "word").save_pretrained(tmp_path)
+    tokenizer = AutoTokenizer.from_pretrained(tmp_path)
+    answer = "<FINAL>[[unstack, a, b]]</FINAL>"
+    ids = tokenizer.apply_chat_template([*USER, {"role": "assistant", "content": answer}], tokenize=False)
+    encoded = tokenizer(ids, add_special_tokens=False)["input_ids"]
+    assert tokenizer.decode(encoded, skip_special_tokens=True) == "\nunstack a b\n\n" + answer + "\n"
 
 
 def test_bpe_tokenizer_round_trips_any_text():
@@ -191,4 +214,4 @@ def test_a_tokenizer_without_pad_token_still_batches(model_dir, tmp_path):
     assert AutoTokenizer.from_pretrained(copy).pad_token is None
     model = HFModel(copy).load()
     replies = model.chat_batch([USER, [{"role": "user", "content": "(on a b) plan"}]], max_tokens=3, temperature=0)
-    assert [r.usage.prompt_tokens for r in replies] == [6, 9]
+    assert [r.usage.prompt_tokens for r in replies] == [9, 12]  # the chat template's newlines are tokens too

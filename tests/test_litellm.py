@@ -312,7 +312,7 @@ def test_self_hosted_server_needs_no_api_key(api, monkeypatch):
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     server = api()
     model = LiteLLMModel("openai/scripted", api_base=server.url)
-    assert model.check() == {"model": "scripted", "provider": "openai", "api_base": server.url}
+    assert model.check() == {"model": "scripted", "provider": "openai", "api_base": server.url, "prompt_style": None}
     assert model.chat(USER).choices[0].message.content == "reply 1"
 
 
@@ -342,7 +342,7 @@ def test_models_check_command_exit_codes(api):
     ok = runner.invoke(cli, ["models", "check", f"openai/scripted@{server.url}"])
     assert ok.exit_code == 0
     assert json.loads(ok.stdout) == {"spec": f"openai/scripted@{server.url}", "ok": True, "model": "scripted",
-                                     "provider": "openai", "api_base": server.url}
+                                     "provider": "openai", "api_base": server.url, "prompt_style": None}
     assert server.requests == []  # checking sends no chat request
     bad = runner.invoke(cli, ["models", "check", f"openai/tiny@http://127.0.0.1:{closed_port()}/v1"])
     assert bad.exit_code == 2

@@ -19,10 +19,10 @@ from sct_sdk.errors import ConfigError, SctError  # noqa: E402
 from sct_train.cli import parse_overrides  # noqa: E402
 
 #: the embedded default shrunk to seconds: 24 problems, a 1-layer model, a few steps per stage
-TOY = ["data.n=24", "data.workers=1", "base_model.hidden_size=32", "base_model.num_layers=1",
+TOY = ["data.n=24", "data.held_out=0.2", "data.workers=1", "base_model.hidden_size=32", "base_model.num_layers=1",
        "base_model.num_heads=2", "base_model.vocab_size=600", "sft.max_steps=4", "sft.save_steps=2",
        "sft.logging_steps=1", "rl.max_steps=2", "rl.save_steps=1", "rl.sampling.max_new_tokens=24",
-       "eval.n=3", "eval.max_tokens=40"]
+       "eval.n=3", "eval.max_tokens=40", "eval.base=true"]
 
 
 def toy_args(out, *extra):
@@ -48,12 +48,19 @@ def test_run_writes_the_report(toy_run):
     assert [m["label"] for m in report["models"]] == ["base", "base+sft", "base+sft+rl-cpo"]
     assert [r["label"] for r in report["results"]] == ["base", "base+sft", "base+sft+rl-cpo"]
     assert report["data"]["cot"] == "none" and report["data"]["train"] == 24
-    for run in report["results"]:
-        assert run["overall"]["n"] == 3 and run["method"] == "direct"
-    records = (out / "eval" / "results.jsonl").read_text().splitlines()
-    assert len(records) == 9
+    for run in report["results"]:  # 3 held-out problems and 3 of bw-classic
+        assert run["overall"]["n"] == 6 and run["method"] == "direct"
+        assert set(run["suites"]) == {"blocksworld", "bw-classic"}
+    records = [json.loads(line) for line in (out / "eval" / "results.jsonl").read_text().splitlines()]
+    assert len(records) == 18
+    assert {r["model_name"] for r in records} == {"base", "base+sft", "base+sft+rl-cpo"}
+    assert report["data"]["prompt_style"] == "compact"
+    for stage in ("base", "1-sft/final", "2-rl-cpo/final"):
+        assert json.loads((out / "models" / stage / "sct_prompt.json").read_text()) == {"prompt_style": "compact"}
     markdown = (out / "report.md").read_text()
-    assert "| model | blocksworld | overall | tokens |" in markdown
+    assert "| model | blocksworld | bw-classic | overall | tokens |" in markdown
+    assert "prompt style `compact`" in markdown and "## What each stage added" in markdown
+    assert "- `base+sft` against `base`: overall success" in markdown
     assert "| base+sft+rl-cpo |" in markdown and "the recipe's is `symbolic`" in markdown
     for png in ("results.png", "training.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
@@ -72,7 +79,7 @@ def test_a_second_run_resumes_every_stage(toy_run):
     for stage in ("domain", "data", "base", "train:1-sft", "train:2-rl-cpo", "eval"):
         assert f"{stage}: done before (resumed)" in again.stderr
     assert (out / "models" / "1-sft" / "train.json").stat().st_mtime_ns == trained
-    assert len((out / "eval" / "results.jsonl").read_text().splitlines()) == 9
+    assert len((out / "eval" / "results.jsonl").read_text().splitlines()) == 18
 
 
 def test_another_config_in_the_same_folder_is_refused(toy_run):
@@ -111,12 +118,17 @@ def test_a_run_killed_during_training_resumes_there(tmp_path):
 
 @pytest.mark.parametrize("overrides, message", [
     ({"data": {"nn": 3}}, "config field 'data.nn': unknown field (allowed: mix, n, held_out, cot"),
-    ({"data": {"cot": "poetry"}}, "config field 'data.cot': 'poetry' is not allowed (allowed: symbolic, symbol-only, llm, none)"),
+    ({"data": {"cot": "poetry"}}, "config field 'data.cot': 'poetry' is not allowed (allowed: symbolic, symbol-only, compact, llm, none)"),
     ({"data": {"held_out": 0}}, "config field 'data.held_out': 0.0 is not in (0, 1)"),
     ({"sft": {"learning_rate": "x"}}, "config field 'sft.learning_rate': expected a number, got 'x'"),
     ({"rl": {"model": "m"}}, "config field 'rl.model': is set by the pipeline; leave it out of the config"),
     ({"rl": {"num_generations": 3}}, "config field 'rl.num_generations': 3 does not divide the batch"),
-    ({"base_model": {"tokenizer": "char"}}, "config field 'base_model.tokenizer': 'char' is not allowed (allowed: bpe, word)"),
+    ({"base_model": {"tokenizer": "char"}}, "config field 'base_model.tokenizer': 'char' is not allowed (allowed: word, bpe)"),
+    ({"base_model": {"prompt_style": "verse"}},
+     "config field 'base_model.prompt_style': 'verse' is not allowed (allowed: paper, compact)"),
+    ({"data": {"cot": "none", "lengths": "long"}}, "config field 'data.lengths': 'long' is not allowed (allowed: buckets, natural)"),
+    ({"data": {"n": 100, "held_out": 0.1}, "eval": {"n": 200}},
+     "config field 'eval.n': the evaluation asks for 200 held-out problems but the held-out split has 11"),
     ({"eval": {"suites": 3}}, "config field 'eval.suites': expected a list, got 3"),
     ({"recipes": "SCT"}, "config field 'recipes': unknown field (allowed: recipe, teacher, domain"),
 ])
@@ -154,6 +166,10 @@ def test_embedded_default_is_the_cpu_scale_sct_recipe():
     assert isinstance(config, RunConfig) and config.recipe == "SCT" and config.data.cot == "none"
     assert config.domain.name == "blocksworld" and config.base_model.path is None
     assert config.trainer("rl", "m", "d", "o").objective == "cpo"
+    # issue 9: 3-5 blocks like bw-classic's families, at least 200 held out, evaluated on bw-classic too
+    assert (config.data.suite, config.data.lengths, config.data.held_out_count) == ("bw-small", "natural", 316)
+    assert config.eval.n >= 200 and config.eval.suites == ("bw-classic",)
+    assert (config.base_model.tokenizer, config.base_model.hidden_size, config.base_model.num_layers) == ("word", 192, 4)
     with pytest.raises(SctError):
         load_run_config(str(Path("/nonexistent/run.toml")))
 
@@ -225,7 +241,7 @@ def test_an_induced_domain_runs_through_the_whole_pipeline(tmp_path):
     overrides = {"domain": {"induce_model": "scripted/induce", "demos": str(demos)}}
     for value in TOY:
         overrides = merge(overrides, parse_overrides((value,)))
-    overrides = merge(overrides, {"data": {"n": 12, "max_length": 4, "held_out": 0.2}, "rl": {"max_steps": 1}, "eval": {"n": 2}})
+    overrides = merge(overrides, {"data": {"n": 12, "max_length": 4, "held_out": 0.2}, "rl": {"max_steps": 1}, "eval": {"n": 2, "suites": []}})
     sct = Sct(create_plugin_manager(plugins=[Plugin()]))
     report = Pipeline(sct, load_run_config(None, overrides), tmp_path / "out").run()
     assert report["domain"]["source"] == "induced" and report["domain"]["name"] == "induced-blocks"

@@ -60,12 +60,12 @@ def test_chat_through_litellm_over_http_records_usage(server):
     response = model.chat([{"role": "user", "content": "unstack a b"}], max_tokens=5, temperature=0)
     assert isinstance(response.choices[0].message.content, str)
     assert response.choices[0].finish_reason in ("stop", "length")
-    # prompt: <|user|> unstack a b </s> <|assistant|>
-    assert (response.usage.prompt_tokens, response.model) == (6, "tiny")
+    # prompt: <|user|> \n unstack " a" " b" </s> \n <|assistant|> \n (the template's newlines are tokens)
+    assert (response.usage.prompt_tokens, response.model) == (9, "tiny")
     assert 1 <= response.usage.completion_tokens <= 5
     (call,) = model.usage.calls
     assert (call.prompt_tokens, call.completion_tokens, call.attempts, call.cached) == (
-        6, response.usage.completion_tokens, 1, False)
+        9, response.usage.completion_tokens, 1, False)
 
 
 def test_tool_schema_reaches_the_chat_template(server):
@@ -74,7 +74,7 @@ def test_tool_schema_reaches_the_chat_template(server):
     messages = [{"role": "user", "content": "unstack a b"}]
     with_tools = model.chat(messages, max_tokens=2, tools=[schema])
     hidden = model.chat(messages, max_tokens=2, tools=[schema], tool_choice="none")
-    assert with_tools.usage.prompt_tokens > hidden.usage.prompt_tokens == 6
+    assert with_tools.usage.prompt_tokens > hidden.usage.prompt_tokens == 9
 
 
 def test_second_identical_call_is_served_from_the_cache(server, tmp_path):
@@ -121,7 +121,7 @@ def test_models_check_and_chat_commands_against_the_server(server):
     chatted = runner.invoke(cli, ["models", "chat", f"openai/tiny@{server}", "unstack a b", "--max-tokens", "3",
                                   "--json"])
     assert chatted.exit_code == 0
-    assert json.loads(chatted.stdout)["usage"]["prompt_tokens"] == 6
+    assert json.loads(chatted.stdout)["usage"]["prompt_tokens"] == 9
 
 
 def test_serve_refuses_a_directory_that_is_not_a_model(tmp_path):
@@ -169,4 +169,29 @@ def test_valid_requests_batch_without_a_failing_one(model_dir):
 
     sizes, replies = asyncio.run(scenario())
     assert sizes == [4, 1]
-    assert [r.usage.prompt_tokens for r in replies] == [6, 6, 6, 6, 6]
+    assert [r.usage.prompt_tokens for r in replies] == [9, 9, 9, 9, 9]
+
+
+def test_a_served_model_tells_sct_clients_its_prompt_style(model_dir, tmp_path):
+    import shutil
+
+    from sct_eval.runner import prompt_style_of, prompt_style_record
+    from sct_sdk.prompts import record_prompt_style
+
+    compact = shutil.copytree(model_dir, tmp_path / "compact")
+    record_prompt_style(compact, "compact")
+    process, url = launch_server(compact)
+    try:
+        assert get_json(url + "/models")["data"][0]["prompt_style"] == "compact"
+        model = LiteLLMModel("openai/compact", api_base=url, api_key="x")
+        assert prompt_style_of(model) == "paper"  # before the check nothing is known
+        assert model.check()["prompt_style"] == "compact"
+        assert prompt_style_of(model) == "compact"
+        assert prompt_style_record(model) == {"style": "compact", "recorded": True}
+    finally:
+        process.terminate()
+        process.wait(timeout=10)
+
+
+def test_a_model_without_a_recorded_style_is_listed_without_one(server):
+    assert "prompt_style" not in get_json(server + "/models")["data"][0]

@@ -90,7 +90,7 @@ def test_exported_files_and_list_format_validate(sct, tmp_path, name):
         assert listed == plan
         assert read_state_list(row["init"], task) == task.problem.init
         assert read_state_list(row["goal"], task) == frozenset(task.problem.goal.positive)
-        assert row["bucket"] == get_suite(name).buckets[row["index"] % 4].label or name == "bw-classic"
+        assert row["bucket"] == get_suite(name).buckets[row["index"] % 4].label or get_suite(name).distribution != "balanced"
 
 
 def test_blocksworld_rows_use_the_papers_integers(tmp_path):
@@ -227,8 +227,22 @@ def test_full_200_task_suite_builds_balanced_and_validates(sct, tmp_path, name):
     out = build(tmp_path, name, 200)
     table = rows(out)
     assert len(table) == 200
-    if name != "bw-classic":
+    if get_suite(name).distribution == "balanced":
         assert Counter(r["bucket"] for r in table) == {"0-10": 50, "10-20": 50, "20-30": 50, "30+": 50}
     for row in table[::10]:
         task = sct.load_task(out / row["domain_file"], out / row["problem_file"])
         assert sct.validate(task, sct.parse_plan((out / row["plan_file"]).read_text(), task)).success
+
+
+def test_bw_small_has_3_to_5_blocks_of_every_family_with_natural_lengths():
+    from collections import Counter
+
+    from sct_suites import get_suite
+
+    tasks = list(get_suite("bw-small").tasks(60, 0))
+    assert [t.task.family for t in tasks[:3]] == ["stack", "unstack", "reorder"]
+    assert Counter(t.task.family for t in tasks) == {"stack": 20, "unstack": 20, "reorder": 20}
+    for t in tasks:
+        blocks = [o for o in t.task.problem.objects if o.startswith("b")]
+        assert 3 <= len(blocks) <= 5 and 2 <= t.length <= 16 and t.length % 2 == 0
+    assert len({t.length for t in tasks}) >= 5  # lengths are not aimed at a target

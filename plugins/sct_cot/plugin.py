@@ -1,10 +1,11 @@
-"""Hook implementations of the sct_cot plugin: the ``symbolic``, ``symbol-only`` and ``llm``
-CoT writers."""
+"""Hook implementations of the sct_cot plugin: the ``symbolic``, ``symbol-only``, ``compact`` and
+``llm`` CoT writers."""
 
 from __future__ import annotations
 
 from sct_sdk import hookimpl
 
+from .compact import CompactCotWriter
 from .llm import LlmCotWriter
 from .symbol_only import SymbolOnlyCotWriter
 from .symbolic import SymbolicCotWriter
@@ -14,4 +15,5 @@ from .symbolic import SymbolicCotWriter
 def sct_register_cot_writers(register):
     register(SymbolicCotWriter())
     register(SymbolOnlyCotWriter())
+    register(CompactCotWriter())
     register(LlmCotWriter())

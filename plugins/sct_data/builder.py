@@ -4,10 +4,11 @@ Every record a unit returns is appended to ``log.jsonl`` (a ``ResultLog``) as so
 unit finishes.  What the dataset holds is a pure function of those records:
 
 1. the keys of the evaluation suites' tasks are collected;
-2. the draws are accepted in a fixed order (entries in mix order, then task index): task
+2. the draws are accepted in a fixed order (entries in mix order; each entry's held-out tasks
+   first, then its training tasks, each by index; ``schedule.acceptance_order``): task
    ``i`` takes its first draw (attempt 0, 1, ...) whose problem equals no evaluation task and
    no problem accepted before it, so no problem appears twice in the dataset, across splits,
-   or in an evaluation suite;
+   or in an evaluation suite (with ``repeats``, training problems may repeat one another);
 3. each accepted draw becomes a row.
 
 A build killed at any moment and started again reruns only the units whose records are

@@ -1,4 +1,4 @@
-"""``sct data build``: the training dataset, with progress bars, a summary table and a PNG."""
+"""``sct data build``: the training dataset, with progress on stderr, a summary table and a PNG."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ from pathlib import Path
 import click
 
 from sct_sdk.errors import SctError
+from sct_sdk.progress_lines import ProgressLines
+from sct_sdk.prompts import DEFAULT_PROMPT_STYLE, PROMPT_STYLES
 
 from .config import COT_CHOICES
 from .domain_mix import single_domain_mix
@@ -54,6 +56,12 @@ def _weights(text: str) -> tuple[int, ...]:
 @click.option("--goal", type=click.Choice(["changed", "complete"]), default="changed", show_default=True,
               help="Random-walk goals: the atoms the walk made true, or its whole end state.")
 @click.option("--rephrase", is_flag=True, help="Paraphrase the problem setting in each user prompt.")
+@click.option("--prompt-style", type=click.Choice(list(PROMPT_STYLES)), default=DEFAULT_PROMPT_STYLE, show_default=True,
+              help="How the user turn puts the task: the paper's prompt, or 'compact' (the states only).")
+@click.option("--suite", "suite", default=None,
+              help="With --domain: the registered suite whose task families draw the problems [default: the domain's first].")
+@click.option("--natural-lengths", is_flag=True,
+              help="With --domain and a suite: lengths as the families draw them, not by --buckets.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed (same seed, same dataset).")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Worker processes [default: CPU count].")
 @click.option("--executor", type=click.Choice(EXECUTORS), default="process", show_default=True,
@@ -62,7 +70,8 @@ def _weights(text: str) -> tuple[int, ...]:
 @click.option("--no-plot", is_flag=True, help="Do not write distribution.png.")
 @click.option("--json", "as_json", is_flag=True, help="Print the build summary as JSON.")
 def build_command(domain, problems, sampler, n, held_out, cot, model, planner, suboptimal, buckets, min_length,
-                  max_length, scramble, goal, rephrase, seed, workers, executor, out, no_plot, as_json) -> None:
+                  max_length, scramble, goal, rephrase, prompt_style, suite, natural_lengths, seed, workers, executor,
+                  out, no_plot, as_json) -> None:
     """Build a training dataset: chat rows (system, user, assistant CoT + <FINAL>plan</FINAL>)
     with the columns reward functions need, as JSONL and Parquet.
 
@@ -78,32 +87,26 @@ def build_command(domain, problems, sampler, n, held_out, cot, model, planner, s
 
     weights = _weights(buckets)
     if domain is None:
-        if problems:
-            raise SctError("--problem needs --domain")
+        if problems or suite or natural_lengths:
+            raise SctError(f"{'--problem' if problems else '--suite' if suite else '--natural-lengths'} needs --domain")
         mix = replace(PAPER_MIX, seed=seed).scaled(n or PAPER_MIX.train, held_out)
     else:
         mix = single_domain_mix(domain, problems, sampler, n or 1000, 0.1 if held_out is None else held_out,
-                                 weights, min_length, max_length, seed, scramble, goal)
-    config = BuildConfig(mix=mix, cot=cot, model=model, planner=planner, suboptimal=suboptimal, rephrase=rephrase)
+                                 weights, min_length, max_length, seed, scramble, goal, suite=suite,
+                                 distribution="natural" if natural_lengths else "weighted")
+    config = BuildConfig(mix=mix, cot=cot, model=model, planner=planner, suboptimal=suboptimal, rephrase=rephrase,
+                         prompt_style=prompt_style)
     out_dir = Path(out) if out is not None else Path("data") / mix.name
     console = _stderr()
     started = time.perf_counter()
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-    )
-
     runner = make_executor(executor, workers)
     try:
-        with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                      console=console, transient=True) as bar:
-            jobs = {"problems": bar.add_task("drawing problems", total=mix.train + mix.held_out),
-                    "examples": bar.add_task(f"writing examples ({cot})", total=mix.train + mix.held_out)}
+        with ProgressLines(console) as lines:
+            names = {"problems": "drawing problems", "examples": f"writing examples ({cot})"}
+            for name in names.values():
+                lines.start(name, mix.train + mix.held_out)
             builder = DatasetBuilder(config, out_dir, runner, plot=not no_plot,
-                                     progress=lambda stage, done, total: bar.update(jobs[stage], completed=done))
+                                     progress=lambda stage, done, total: lines.update(names[stage], done))
             result = builder.build()
     finally:
         runner.shutdown()

@@ -15,7 +15,7 @@ from sct_sdk.errors import SctError
 
 from .mix import PAPER_MIX, Mix, MixEntry, WalkSource
 
-COT_CHOICES = ("symbolic", "symbol-only", "llm", "none")
+COT_CHOICES = ("symbolic", "symbol-only", "compact", "llm", "none")
 
 
 @dataclass(frozen=True)
@@ -26,8 +26,12 @@ class BuildConfig:
     (``<FINAL>plan</FINAL>``).  ``suboptimal``: the fraction of problems (with optimal length
     below ``planner_max_length``) whose target plan is the ``planner``'s plan, with its search
     trace, instead of the certified optimal one; such plans may be longer than optimal.
+    ``repeats``: training problems may repeat one another (small problem spaces, e.g. stacks of
+    3-5 blocks, then keep their share of the mix); never a held-out problem or an evaluation task.
     ``rephrase``: put a paraphrase of the problem setting into the user prompt (the paper
-    allows this in training).  ``plugins``: modules registered in every worker besides the
+    allows this in training).  ``prompt_style``: how the user turn puts the task
+    (``sct_sdk.prompts.PROMPT_STYLES``: the paper's prompt, or ``compact`` for models built from
+    scratch); rows record it.  ``plugins``: modules registered in every worker besides the
     installed plugins (e.g. a planner defined by a benchmark).
     """
 
@@ -39,6 +43,8 @@ class BuildConfig:
     planner_max_length: int = 20
     planner_timeout_s: float = 60.0
     rephrase: bool = False
+    repeats: bool = False
+    prompt_style: str = "paper"
     plugins: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
@@ -48,6 +54,9 @@ class BuildConfig:
             raise SctError("the 'llm' CoT writer needs a language model: give --model NAME")
         if not 0 <= self.suboptimal <= 1:
             raise SctError(f"suboptimal fraction {self.suboptimal} is not in [0, 1]")
+        from sct_sdk.prompts import prompt_style
+
+        prompt_style(self.prompt_style)
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

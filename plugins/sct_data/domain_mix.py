@@ -16,8 +16,9 @@ def _read(path: str) -> str:
 
 def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: int, held_out: float,
                        weights: tuple[int, ...], min_length: int, max_length: int, seed: int, scramble: int,
-                       goal: str):
-    """A one-entry mix for ``--domain``: a built-in domain's own generator, or random walks."""
+                       goal: str, *, suite: str | None = None, distribution: str = "weighted"):
+    """A one-entry mix for ``--domain``: a built-in domain's own generator (the families of the
+    registered suite ``suite``, by default the domain's first), or random walks."""
     from sct_suites import Suite
 
     from sct_sdk import default_sct
@@ -27,13 +28,21 @@ def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: i
     sct = default_sct()
     suites = [s for s in sct.problem_samplers if isinstance(s, Suite)
               and [f.removesuffix(".pddl") for f in s.domain_files] == [domain]]
-    lengths = {"weights": weights, "min_length": min_length, "max_length": max_length}
+    if suite is not None:
+        chosen = [s for s in suites if s.name == suite]
+        if not chosen:
+            raise SctError(f"no suite '{suite}' draws problems of domain '{domain}' "
+                           f"(suites of '{domain}': {', '.join(s.name for s in suites) or 'none'})")
+        suites = chosen
+    lengths = {"weights": weights, "min_length": min_length, "max_length": max_length, "distribution": distribution}
     held = round(n * held_out / (1 - held_out))
     if sampler == "generator" or (sampler == "auto" and suites and not problems):
         if not suites:
             raise SctError(f"no plugin provides a problem generator for domain '{domain}'; "
                            "use --sampler random-walk with --problem FILE")
         return Mix(domain, (MixEntry(domain, n, held, suite=suites[0].name, **lengths),), seed)
+    if distribution == "natural":
+        raise SctError(f"random walks over '{domain}' have no natural lengths: share them by bucket weights")
     domain_text = domain_text_of(sct, domain)
     if problems:
         seeds = tuple(_read(p) for p in problems)

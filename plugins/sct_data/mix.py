@@ -18,6 +18,8 @@ from sct_suites.suites import PAPER_BUCKETS
 from sct_sdk.errors import SctError
 
 PAPER_WEIGHTS = (6, 2, 1, 1)
+#: how a mix entry's optimal lengths are drawn (``MixEntry``)
+DISTRIBUTIONS = ("weighted", "normal", "natural")
 
 
 @dataclass(frozen=True)
@@ -38,7 +40,8 @@ class MixEntry:
     domain-specific generator, drawn with the training seed, never the suite's own tasks) or
     from ``walk``.  ``weights`` share the tasks among the paper's buckets (smooth weighted
     round robin: every prefix of the indices is as close to the ratio as integers allow);
-    ``distribution="normal"`` draws lengths ``round(N(mean, sd))`` instead.
+    ``distribution="normal"`` draws lengths ``round(N(mean, sd))`` instead, ``"natural"`` takes
+    the lengths the families draw (within ``[min_length, max_length]``; e.g. ``bw-small``'s).
     """
 
     name: str
@@ -56,7 +59,7 @@ class MixEntry:
     def __post_init__(self) -> None:
         if (self.suite is None) == (self.walk is None):
             raise SctError(f"mix entry '{self.name}': give exactly one of a suite's families or a random walk")
-        if self.distribution not in ("weighted", "normal"):
+        if self.distribution not in DISTRIBUTIONS:
             raise SctError(f"mix entry '{self.name}': unknown distribution '{self.distribution}'")
         if len(self.weights) != len(PAPER_BUCKETS) or any(w < 0 for w in self.weights) or not any(self.weights):
             raise SctError(f"mix entry '{self.name}': weights need {len(PAPER_BUCKETS)} non-negative integers, "

@@ -20,7 +20,7 @@ SPLITS = ("train", "held_out")
 #: the columns of a row, in file order (``domain_pddl`` only in builds with random-walk entries).
 COLUMNS = (
     "id", "split", "suite", "family", "domain", "bucket", "optimal_length", "certified_by", "plan_length",
-    "plan_source", "plan_optimal", "init", "goal", "plan", "problem_pddl", "domain_pddl", "cot", "messages",
+    "plan_source", "plan_optimal", "init", "goal", "plan", "problem_pddl", "domain_pddl", "cot", "prompt_style", "messages",
 )
 
 

@@ -48,19 +48,43 @@ def _example_chunks(records: list[dict]) -> Iterator[list[dict]]:
         yield chunk
 
 
+def acceptance_order(mix) -> list[tuple[MixEntry, int]]:
+    """The order tasks take their draws: entries in mix order, each with its held-out tasks
+    first (by index), then its training tasks.  The held-out split thus follows the
+    generator's own distribution, and the repeats that small problem spaces force (3-block
+    stacks run out fast) fall on the training split."""
+    order = []
+    for entry in mix.entries:
+        split = mix.split_of(entry)
+        order += [(entry, i) for i in range(entry.total) if split[i] == "held_out"]
+        order += [(entry, i) for i in range(entry.total) if split[i] == "train"]
+    return order
+
+
 @dataclass
 class Acceptance:
     """Accepts draws in order; ``advance`` stops at a draw not yet made.
 
     Task ``i`` takes its first draw whose key is not ``forbidden`` (an evaluation task) and not
     taken by an earlier task: a pure function of the records, whatever order they came in.
+    With ``repeats``, a training task (its position not in ``held``) may repeat an earlier
+    training task, never a held-out one.
     """
 
     order: list[tuple[MixEntry, int]]
+    held: frozenset = frozenset()  # positions of held-out tasks
+    repeats: bool = False
     pos: int = 0
     attempt: int = 0
     taken: set = field(default_factory=set)
+    held_keys: set = field(default_factory=set)
     accepted: list = field(default_factory=list)
+
+    def rejects(self, position: int, key: str, forbidden: set) -> bool:
+        """Whether task ``position`` must draw again when its draw has ``key``."""
+        if key in forbidden or key in self.held_keys:
+            return True
+        return key in self.taken and (position in self.held or not self.repeats)
 
     def advance(self, records: dict, forbidden: set) -> tuple[str, int, int] | None:
         """Accept what the records allow; the (entry, index, attempt) waited for, or None when done."""
@@ -69,7 +93,7 @@ class Acceptance:
             record = records.get(sample_id(entry.name, index, self.attempt))
             if record is None:
                 return entry.name, index, self.attempt
-            if record["key"] in forbidden or record["key"] in self.taken:
+            if self.rejects(self.pos, record["key"], forbidden):
                 self.attempt += 1
                 if self.attempt >= MAX_ATTEMPTS:
                     raise SctError(f"mix entry '{entry.name}', task {index}: {MAX_ATTEMPTS} draws in a row repeat "
@@ -77,6 +101,8 @@ class Acceptance:
                                    "problems in this length range")
                 continue
             self.taken.add(record["key"])
+            if self.pos in self.held:
+                self.held_keys.add(record["key"])
             self.accepted.append(record)
             self.pos += 1
             self.attempt = 0
@@ -90,12 +116,14 @@ class BuildRun:
                  progress: Callable[[str, int, int], None]):
         self.config_json, self.log, self.executor, self.progress = config_json, log, executor, progress
         mix = config.mix
-        self.order = [(e, i) for e in mix.entries for i in range(e.total)]
+        self.order = acceptance_order(mix)
         self.position = {(e.name, i): p for p, (e, i) in enumerate(self.order)}
         self.key_ids = [keys_id(s, seed, i) for s, seed, n in excluded for i in range(n)]
         self.workers = max(1, getattr(executor, "workers", 1))
         self.window = 2 * self.workers
-        self.acceptance = Acceptance(self.order)
+        splits = {e.name: mix.split_of(e) for e in mix.entries}
+        held = frozenset(p for p, (e, i) in enumerate(self.order) if splits[e.name][i] == "held_out")
+        self.acceptance = Acceptance(self.order, held, config.repeats)
         self.forbidden: set | None = None
         self.in_flight: dict[Future, list[str]] = {}
         self.flying: set[str] = set()
@@ -138,8 +166,7 @@ class BuildRun:
         newest = record["attempt"] + 1 == self.requested.get(position, 1)
         if position < self.acceptance.pos or not newest:
             return  # decided already, or later draws of this task are on their way
-        key = record["key"]
-        if key in self.acceptance.taken or (self.forbidden is not None and key in self.forbidden):
+        if self.acceptance.rejects(position, record["key"], self.forbidden or set()):
             self._redraw(record["entry"], record["index"], record["attempt"] + 1)  # surely rejected
 
     def _accept(self) -> tuple | None:

@@ -36,6 +36,9 @@ from .traces import PlanTracer
 #: the CoT writers that read a search trace (the others get none).
 TRACED_WRITERS = ("symbolic", "symbol-only")
 
+#: draws of a task from one family before a repeating family yields to the next
+FAMILY_ATTEMPTS = 4
+
 Unit = tuple  # ("keys", suite, seed, indices) | ("sample", entry, [(index, attempt)]) | ("example", records)
 
 
@@ -154,16 +157,17 @@ def _keys(ctx: WorkerContext, suite_name: str, seed: int, indices: list[int]) ->
 # --- drawing problems -----------------------------------------------------------------------------
 def entry_suite(ctx: WorkerContext, entry: MixEntry, index: int, attempt: int):
     """The ``Suite`` that draws task ``index`` of ``entry`` at ``attempt``: the entry's families
-    (rotated by the attempt, so a family that keeps repeating itself yields to the next), its
-    length distribution, and a random stream of its own (named after mix, entry and attempt)."""
+    (rotated every ``FAMILY_ATTEMPTS`` attempts, so a family that keeps repeating itself yields
+    to the next while one repeat does not change the task's family), its length distribution,
+    and a random stream of its own (named after mix, entry and attempt)."""
     from sct_suites import Suite
 
     families = ctx.families[entry.name]
-    k = attempt % len(families)
+    k = attempt // FAMILY_ATTEMPTS % len(families)
     families = families[k:] + families[:k]
     name = f"train/{ctx.config.mix.name}/{entry.name}/{attempt}"
-    if entry.distribution == "normal":
-        suite = Suite(name, entry.name, families, distribution="normal", mean=entry.mean, sd=entry.sd)
+    if entry.distribution in ("normal", "natural"):
+        suite = Suite(name, entry.name, families, distribution=entry.distribution, mean=entry.mean, sd=entry.sd)
         return suite.with_options(min_length=entry.min_length, max_length=entry.max_length)
     suite = Suite(name, entry.name, families)
     return suite.with_options(entry.min_length, entry.max_length, bucket=entry.bucket_label(index))
@@ -207,23 +211,25 @@ def _choose_plan(ctx: WorkerContext, task: Task, optimal: Plan, row_id: str):
 
 def _assistant(ctx: WorkerContext, task: Task, plan: Plan, trace) -> str:
     from sct_sdk.listformat import format_plan
+    from sct_sdk.prompts import task_names
 
     if ctx.writer is None:
-        return f"<FINAL>{format_plan(plan)}</FINAL>"
+        return f"<FINAL>{format_plan(plan, task_names(task))}</FINAL>"
     if trace is None and ctx.config.cot in TRACED_WRITERS:
         trace = ctx.tracer.trace(task, plan)
     return ctx.writer.write(task, plan, trace)
 
 
 def _user_prompt(ctx: WorkerContext, task: Task) -> list[dict]:
-    from sct_sdk.prompts import GENERAL_REQUEST, evaluation_messages
+    from sct_sdk.prompts import GENERAL_REQUEST, task_messages
 
+    style = ctx.config.prompt_style
     if not ctx.config.rephrase:
-        return evaluation_messages(task)
+        return task_messages(task, style)
     from sct_cot import paraphrase_problem
 
     setting = paraphrase_problem(task, seed=ctx.config.mix.seed)
-    return evaluation_messages(task, general_request=f"{setting} {GENERAL_REQUEST}")
+    return task_messages(task, style, general_request=f"{setting} {GENERAL_REQUEST}")
 
 
 def _example(ctx: WorkerContext, record: dict) -> dict:
@@ -256,7 +262,8 @@ def _example(ctx: WorkerContext, record: dict) -> dict:
         "certified_by": record["certified_by"], "plan_length": len(plan), "plan_source": source,
         "plan_optimal": len(plan) == record["optimal_length"], "init": format_state(problem.init),
         "goal": format_condition(problem.goal), "plan": format_plan(plan),
-        "problem_pddl": ctx.sct.write_problem(problem, domain), "cot": ctx.config.cot, "messages": messages,
+        "problem_pddl": ctx.sct.write_problem(problem, domain), "cot": ctx.config.cot,
+        "prompt_style": ctx.config.prompt_style, "messages": messages,
     }
     if any(e.walk is not None for e in ctx.config.mix.entries):  # a user's domain: rows carry it
         walk = ctx.config.mix.entry(entry).walk

@@ -5,7 +5,8 @@ from __future__ import annotations
 import json
 
 import click
-from rich.markup import escape
+
+from sct_sdk.progress_lines import ProgressLines
 
 from .methods import METHODS
 from .runner import DEFAULT_MAX_TOKENS
@@ -55,12 +56,16 @@ def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, temperatu
     sct = ctx.obj if isinstance(ctx.obj, Sct) else default_sct()
     console = Console(stderr=True)
     options = EvalOptions(max_tokens=max_tokens, temperature=temperature, timeout=timeout, concurrency=concurrency)
-    with _ProgressBars(console) as bars:
+    with ProgressLines(console) as lines:
         result = evaluate(sct, list(models), list(suites), [Method.of(m, k) for m in methods], out, n=n, seed=seed,
-                          options=options, progress=bars.update, plots=not no_plot, retry_errors=retry_errors)
+                          options=options, progress=lines.update, plots=not no_plot, retry_errors=retry_errors)
     resumed = len(result.records) - result.ran
     console.print(f"{len(result.records)} records in {result.out}" + (f" ({resumed} resumed)" if resumed else ""),
                   soft_wrap=True, markup=False, highlight=False)
+    for spec, style in result.summary["prompt_styles"].items():
+        if style["recorded"] is False:
+            console.print(f"{spec}: the model directory records no prompt style; it was asked with the paper's prompt",
+                          style="yellow", markup=False, highlight=False)
     console.print(comparison_table(result.summary))
     console.print(failure_table(result.summary))
     for run in result.summary["runs"]:
@@ -71,29 +76,3 @@ def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, temperatu
         click.echo(json.dumps({"files": {k: str(v) for k, v in result.files.items()}, **result.summary}, indent=2))
     else:
         click.echo(str(result.files["summary_json"]))
-
-
-class _ProgressBars:
-    """One rich progress bar per run, on stderr, shown from the first update (so an error found
-    before any work is the only thing printed) and gone when the command ends."""
-
-    def __init__(self, console):
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-        self.progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                 TimeElapsedColumn(), console=console, transient=True)
-        self.bars: dict[str, int] = {}
-
-    def __enter__(self) -> "_ProgressBars":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self.bars:
-            self.progress.stop()
-
-    def update(self, label: str, done: int, total: int) -> None:
-        if not self.bars:
-            self.progress.start()
-        if label not in self.bars:
-            self.bars[label] = self.progress.add_task(escape(label), total=total)
-        self.progress.update(self.bars[label], completed=done)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from sct_sdk.errors import SctError
 from sct_sdk.model import Plan, Task
-from sct_sdk.prompts import evaluation_messages
+from sct_sdk.prompts import DEFAULT_PROMPT_STYLE, task_messages
 
 #: Appended (after a blank line) to the evaluation user prompt by ``prompt-cot``.
 COT_INSTRUCTION = (
@@ -59,9 +59,10 @@ class Method:
     def label(self) -> str:
         return f"majority-vote@{self.k}" if self.name == "majority-vote" else self.name
 
-    def messages(self, task: Task) -> list[dict]:
-        """The chat messages for ``task``: system prompt and user prompt."""
-        messages = evaluation_messages(task)
+    def messages(self, task: Task, style: str = DEFAULT_PROMPT_STYLE) -> list[dict]:
+        """The chat messages for ``task`` in the prompt style ``style`` (the paper's: system
+        prompt and user prompt); ``prompt-cot`` appends its instruction to the last turn."""
+        messages = task_messages(task, style)
         if self.name == "prompt-cot":
             user = messages[-1]
             messages[-1] = {**user, "content": f"{user['content']}\n\n{COT_INSTRUCTION}"}

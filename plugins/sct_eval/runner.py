@@ -17,9 +17,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
 from sct_sdk.errors import SctError
+from sct_sdk.prompts import DEFAULT_PROMPT_STYLE
 from sct_sdk.resultlog import ResultLog
 
-from .calls import Call, run_calls
+from .calls import Call, batch_size, run_calls
 from .methods import DEFAULT_TEMPERATURE, Method
 from .records import make_record, prompt_digest, record_id
 from .scoring import MODEL_ERROR
@@ -39,7 +40,7 @@ class EvalOptions:
 
     max_tokens: int = DEFAULT_MAX_TOKENS
     temperature: float | None = None  # None: the method's default (DEFAULT_TEMPERATURE)
-    timeout: float | None = 600.0  # seconds per call; past it the call is scored model-error
+    timeout: float | None = 600.0  # seconds per model call (a batch is one); past it its tasks score model-error
     concurrency: int = 4
 
     def settings(self, method: Method) -> dict[str, Any]:
@@ -54,10 +55,12 @@ class Run:
 
     model: str
     method: Method
+    name: str | None = None  # what tables and records call the model (default: the model string)
 
     @property
     def label(self) -> str:
-        return self.model if self.method.name == "direct" else f"{self.model} ({self.method.label})"
+        name = self.name or self.model
+        return name if self.method.name == "direct" else f"{name} ({self.method.label})"
 
 
 @dataclass(frozen=True)
@@ -99,17 +102,21 @@ def resolve_models(sct: "Sct", specs: list[str]) -> dict[str, Any]:
                 raise
             except Exception as exc:
                 raise SctError(f"model '{spec}': {type(exc).__name__}: {exc}".splitlines()[0]) from None
+        batch_size(model)  # a bad max_batch is refused here, not at the first call
         models[spec] = model
     return models
 
 
 def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Method], out: str | Path, *,
              n: int | None = None, seed: int = 0, options: EvalOptions = EvalOptions(),
-             progress: Progress | None = None, plots: bool = True, retry_errors: bool = False) -> EvalResult:
+             progress: Progress | None = None, plots: bool = True, retry_errors: bool = False,
+             names: dict[str, str] | None = None) -> EvalResult:
     """Evaluate, write ``results.jsonl``, ``summary.json``, ``summary.csv`` and the plots into ``out``.
 
     ``retry_errors``: run again the tasks whose logged record is a ``model-error`` (a timeout,
-    a provider outage); otherwise every logged record is kept as it is.
+    a provider outage); otherwise every logged record is kept as it is.  ``names``: what the
+    tables and the records' ``model_name`` call a model string (e.g. a training stage's label).
+    Each model is asked in the prompt style it records (``prompt_style``), else the paper's.
     """
     if not models:
         raise SctError("name at least one model (--model)")
@@ -125,10 +132,11 @@ def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Met
     check_suite_names(sct, suites)
     resolved = resolve_models(sct, list(dict.fromkeys(models)))
     tasks = {source: load_tasks(sct, source, n, seed) for source in suites}
-    runs = [Run(spec, method) for spec in resolved for method in dict.fromkeys(methods)]
+    names = names or {}
+    runs = [Run(spec, method, names.get(spec)) for spec in resolved for method in dict.fromkeys(methods)]
     out = Path(out)
     log = _open_log(out)
-    plan = {run: _units(run, tasks, options) for run in runs}
+    plan = {run: _units(run, tasks, options, prompt_style_of(resolved[run.model])) for run in runs}
     _check_resumable(log, plan)
     if retry_errors:
         log = _forget(log, {u.id for units in plan.values() for u in units
@@ -139,6 +147,7 @@ def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Met
     records = [log.records[unit.id] for units in plan.values() for unit in units]
     suite_order = list(dict.fromkeys(t.suite for source in suites for t in tasks[source]))
     summary = summarize(records, [(r.label, r.model, r.method.label) for r in runs], suite_order)
+    summary["prompt_styles"] = {spec: prompt_style_record(model) for spec, model in resolved.items()}
     result = EvalResult(out, records, summary, ran=ran)
     from .outputs import write_outputs
 
@@ -171,13 +180,29 @@ def _forget(log: ResultLog, ids: set[str]) -> ResultLog:
     return ResultLog(log.path)
 
 
-def _units(run: Run, tasks: dict[str, list[EvalTask]], options: EvalOptions) -> list[Unit]:
-    """The records ``run`` makes: one per task of every suite."""
+def prompt_style_of(model: Any) -> str:
+    """The prompt style a model learned (its ``prompt_style``, e.g. recorded in its directory),
+    else the paper's prompt."""
+    return getattr(model, "prompt_style", None) or DEFAULT_PROMPT_STYLE
+
+
+def prompt_style_record(model: Any) -> dict[str, Any]:
+    """Which prompt style a model is asked in and whether it records one (its directory, or the
+    sct server serving it); ``recorded`` is ``None`` for other models, such as hosted APIs."""
+    if getattr(model, "prompt_style", None):
+        recorded: bool | None = True
+    else:
+        recorded = False if isinstance(getattr(model, "path", None), Path) else None
+    return {"style": prompt_style_of(model), "recorded": recorded}
+
+
+def _units(run: Run, tasks: dict[str, list[EvalTask]], options: EvalOptions, style: str) -> list[Unit]:
+    """The records ``run`` makes: one per task of every suite, asked in the prompt style ``style``."""
     settings = options.settings(run.method)
     units = []
     for source_tasks in tasks.values():
         for task in source_tasks:
-            messages = run.method.messages(task.task)
+            messages = run.method.messages(task.task, style)
             units.append(Unit(record_id(run.model, run.method, task.suite, task.id), task, messages,
                               prompt_digest(messages), settings))
     return units
@@ -199,7 +224,10 @@ def _check_resumable(log: ResultLog, plan: dict[Run, list[Unit]]) -> None:
 
 def _run(sct: "Sct", model: Any, run: Run, units: list[Unit], log: ResultLog, options: EvalOptions,
          progress: Progress | None) -> int:
-    """Make the missing records of one run, each logged as soon as its samples are in; returns how many."""
+    """Make the missing records of one run, each logged as soon as its samples are in; returns how many.
+
+    A model with ``chat_batch`` and ``max_batch`` gets the calls (the ``k`` samples of every
+    missing task) in batches of similar prompt length (``sct_eval.calls.run_calls``)."""
     todo = {unit.id: unit for unit in units if unit.id not in log}
     total, done = len(units), len(units) - len(todo)
     if progress is not None:
@@ -210,9 +238,10 @@ def _run(sct: "Sct", model: Any, run: Run, units: list[Unit], log: ResultLog, op
     calls = [Call((unit.id, sample), unit.messages) for unit in todo.values() for sample in range(k)]
     call_options = {"max_tokens": options.max_tokens, "temperature": options.settings(run.method)["temperature"]}
     replies: dict[str, dict[int, Any]] = {}
-    model_name = str(getattr(model, "name", run.model))
+    model_name = run.name or str(getattr(model, "name", run.model))
     concurrency = min(options.concurrency, getattr(model, "max_concurrency", None) or options.concurrency)
-    for call, reply in run_calls(model, calls, call_options, concurrency=concurrency, timeout=options.timeout):
+    for call, reply in run_calls(model, calls, call_options, concurrency=concurrency, timeout=options.timeout,
+                                 max_batch=batch_size(model)):
         unit_id, sample = call.key
         got = replies.setdefault(unit_id, {})
         got[sample] = reply

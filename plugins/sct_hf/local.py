@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from sct_sdk.errors import SctError
+from sct_sdk.prompts import recorded_prompt_style
 
 from .completion import OpenAIObject, chat_completion
 from .messages import ChatRequestError, template_messages
@@ -31,11 +32,15 @@ class HFModel:
 
     ``device``: ``"cpu"``, ``"cuda"``, ... (default: CUDA when available); ``dtype``: a torch
     dtype name or ``"auto"`` (the checkpoint's).  Generation is serialised by a lock, so one
-    instance may be shared by threads (the HTTP server does).
+    instance may be shared by threads (the HTTP server does).  ``sct eval`` sends the tasks
+    through ``chat_batch``, up to ``max_batch`` at a time (set it on the instance to change it).
     """
 
     #: callers that run requests in parallel (``sct eval``) gain nothing past one at a time
     max_concurrency = 1
+    #: most conversations ``sct eval`` puts in one ``chat_batch`` (one ``generate``); a batch
+    #: that fails, out of memory for one, is run again one conversation at a time
+    max_batch = 32
 
     def __init__(self, path: str | Path, *, name: str | None = None, device: str | None = None, dtype: str = "auto"):
         self.path = Path(path)
@@ -46,6 +51,8 @@ class HFModel:
         self._dtype = dtype
         self._lock = threading.Lock()
         self._loaded: tuple[Any, Any] | None = None
+        #: the prompt style recorded in the directory (how the model was trained), or ``None``
+        self.prompt_style = recorded_prompt_style(self.path)
 
     def _load(self) -> tuple[Any, Any]:
         if self._loaded is None:

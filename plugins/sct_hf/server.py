@@ -68,6 +68,8 @@ def create_app(model: "HFModel", max_batch: int = 16) -> "Starlette":
 
     async def list_models(request: Request) -> JSONResponse:
         entry = {"id": model.name, "object": "model", "created": created, "owned_by": "sct"}
+        if model.prompt_style:  # how the model was trained to be asked (sct clients read it)
+            entry["prompt_style"] = model.prompt_style
         return JSONResponse({"object": "list", "data": [entry]})
 
     async def health(request: Request) -> JSONResponse:

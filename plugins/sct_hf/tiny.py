@@ -33,8 +33,15 @@ CHAT_TEMPLATE = (
     "{% if add_generation_prompt %}{{ '<|assistant|>\\n' }}{% endif %}"
 )
 
-#: word-level pieces: runs of letters/digits/underscore/hyphen, or any single other non-space.
-WORD_PATTERN = r"[\w\-]+|[^\w\s]"
+#: word-level pieces: a word (letters, digits, ``_``, ``-``) or a run of other non-space characters,
+#: each with the ``", "`` or ``" "`` before it, or a run of whitespace.  The list format then takes
+#: one piece per argument (``[on, 3, 1]``: ``[``, ``on``, ``, 3``, ``, 1``, ``]``) and two between
+#: atoms (``],`` and `` [``).  Every character of a text is in exactly one piece, so decoding
+#: (concatenation) gives the text back exactly.
+WORD_PATTERN = r"(?:,? )?[\w\-]+|(?:,? )?[^\w\s]+|\s+"
+#: words every word-level vocabulary holds whatever its corpus: the integers of the paper's list
+#: format (object names) up to this bound, with and without their leading space
+RESERVED_INTEGERS = 100
 
 
 def train_tokenizer(
@@ -42,8 +49,10 @@ def train_tokenizer(
 ) -> "PreTrainedTokenizerFast":  # noqa: F821 - transformers is imported lazily
     """A fast tokenizer trained on ``texts``, with sct's special tokens and chat template.
 
-    ``word``: one token per word or punctuation mark (small vocabularies such as PDDL names);
-    ``bpe``: byte-level BPE that can encode any text.
+    ``word``: one token per word or punctuation mark with its leading space (small vocabularies
+    such as PDDL names and the list format); decoding gives back exactly the text encoded when
+    every piece is in the vocabulary (a piece that is not becomes ``<unk>``); the integers below
+    ``RESERVED_INTEGERS`` are always in it.  ``bpe``: byte-level BPE that can encode any text.
     """
     from tokenizers import Regex, Tokenizer, decoders, models, pre_tokenizers, trainers
     from transformers import PreTrainedTokenizerFast
@@ -51,11 +60,10 @@ def train_tokenizer(
     texts = list(texts)
     if kind == "word":
         tokenizer = Tokenizer(models.WordLevel(unk_token=UNK))
-        tokenizer.pre_tokenizer = pre_tokenizers.Sequence(
-            [pre_tokenizers.WhitespaceSplit(), pre_tokenizers.Split(Regex(WORD_PATTERN), behavior="isolated")]
-        )
-        tokenizer.decoder = decoders.WordPiece(prefix="##", cleanup=False)  # joins words with spaces
+        tokenizer.pre_tokenizer = pre_tokenizers.Split(Regex(WORD_PATTERN), behavior="isolated")
+        tokenizer.decoder = decoders.Fuse()  # the pieces hold their spaces: concatenate them
         trainer = trainers.WordLevelTrainer(vocab_size=vocab_size, special_tokens=list(SPECIAL_TOKENS))
+        texts.append("".join(f"{i} {i}, {i},{i}\n" for i in range(RESERVED_INTEGERS)))
     elif kind == "bpe":
         tokenizer = Tokenizer(models.BPE(unk_token=None))
         tokenizer.pre_tokenizer = pre_tokenizers.ByteLevel(add_prefix_space=False)
@@ -70,7 +78,7 @@ def train_tokenizer(
     tokenizer.train_from_iterator(texts, trainer=trainer)
     wrapped = PreTrainedTokenizerFast(
         tokenizer_object=tokenizer, bos_token=BOS, eos_token=EOS, pad_token=PAD, unk_token=UNK,
-        additional_special_tokens=list(ROLE_TOKENS),
+        additional_special_tokens=list(ROLE_TOKENS), clean_up_tokenization_spaces=False,
     )
     wrapped.chat_template = CHAT_TEMPLATE
     return wrapped

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import urllib.error
 import urllib.request
@@ -45,24 +46,31 @@ def check_credentials(spec: str, api_key: str | None, api_base: str | None) -> N
         raise ModelConfigError(f"model '{spec}': set {names} in the environment (or pass api_key=... / api_base=...)")
 
 
-def check_reachable(spec: str, api_base: str, timeout: float = 5.0) -> None:
-    """Fail when nothing answers HTTP at ``api_base`` (any HTTP status counts as an answer)."""
+def check_reachable(spec: str, api_base: str, timeout: float = 5.0) -> list[dict]:
+    """Fail when nothing answers HTTP at ``api_base`` (any HTTP status counts as an answer);
+    returns the server's model list (``GET /models``), empty when it sent none."""
     url = api_base.rstrip("/") + "/models"
     try:
-        with urllib.request.urlopen(urllib.request.Request(url, method="GET"), timeout=timeout):
-            pass
+        with urllib.request.urlopen(urllib.request.Request(url, method="GET"), timeout=timeout) as response:
+            body = response.read()
     except urllib.error.HTTPError:
-        return  # the server answered (401, 404, ...): it is there
+        return []  # the server answered (401, 404, ...): it is there
     except (urllib.error.URLError, OSError, ValueError) as exc:
         reason = getattr(exc, "reason", exc)
         raise ModelConfigError(
             f"model '{spec}': cannot reach the server at {api_base} ({reason}); start it "
             "(e.g. `sct serve MODEL_DIR --port PORT`) or fix api_base"
         ) from None
+    try:
+        listed = json.loads(body).get("data")
+    except (ValueError, AttributeError):
+        return []
+    return [m for m in listed if isinstance(m, dict)] if isinstance(listed, list) else []
 
 
 def check_model(spec: str, *, api_key: str | None = None, api_base: str | None = None, timeout: float = 5.0) -> dict:
-    """Run every check on ``spec``; returns what was found (``model``, ``provider``, ``api_base``).
+    """Run every check on ``spec``; returns what was found (``model``, ``provider``, ``api_base``,
+    and the ``prompt_style`` an sct server lists for the model, else ``None``).
 
     The server is probed only when an ``api_base`` is known (given, or a local provider's
     default such as Ollama's); hosted APIs at their default address are not called.  With an
@@ -71,6 +79,6 @@ def check_model(spec: str, *, api_key: str | None = None, api_base: str | None =
     model, provider, base = resolve_provider(spec, api_base)
     if api_base is None:
         check_credentials(spec, api_key, base)
-    if base:
-        check_reachable(spec, base, timeout)
-    return {"model": model, "provider": provider, "api_base": base}
+    listed = check_reachable(spec, base, timeout) if base else []
+    style = next((m.get("prompt_style") for m in listed if m.get("id") == model), None)
+    return {"model": model, "provider": provider, "api_base": base, "prompt_style": style}

@@ -60,13 +60,17 @@ class LiteLLMModel:
         self.retry = RetryPolicy(max_retries, backoff, max_backoff)
         self.cache = ResponseCache(cache_dir) if cache_dir is not None else None
         self.usage = UsageLog(usage_log)
+        #: the prompt style the serving sct server lists for the model (set by ``check``), else ``None``
+        self.prompt_style: str | None = None
 
     def __repr__(self) -> str:
         return f"LiteLLMModel({self.spec!r}, api_base={self.api_base!r})"
 
     def check(self, probe_timeout: float = 5.0) -> dict[str, Any]:
         """Validate the model string, credentials and server before work starts (``ModelConfigError``)."""
-        return check_model(self.spec, api_key=self.api_key, api_base=self.api_base, timeout=probe_timeout)
+        found = check_model(self.spec, api_key=self.api_key, api_base=self.api_base, timeout=probe_timeout)
+        self.prompt_style = found["prompt_style"]
+        return found
 
     # --- one call --------------------------------------------------------------------------
     def _request(self, messages: list[dict], options: dict[str, Any]) -> dict[str, Any]:

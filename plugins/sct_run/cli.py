@@ -1,10 +1,13 @@
-"""``sct run [--config FILE]``: the main job, with rich progress on stderr and the report path on stdout."""
+"""``sct run [--config FILE]``: the main job, with progress on stderr and the report path on stdout."""
 
 from __future__ import annotations
 
 import json
+from typing import Callable
 
 import click
+
+from sct_sdk.progress_lines import ProgressLines
 
 DEFAULT_OUT = "runs/main"
 
@@ -40,8 +43,8 @@ def run_command(config_file, recipe, out, overrides, as_json) -> None:
         extra["recipe"] = recipe
     config = load_run_config(config_file, extra)
     console = Console(stderr=True)
-    with _StageBars(console) as bars:
-        report = Pipeline(default_sct(), config, out, status=bars.status, progress=bars.progress).run()
+    with ProgressLines(console, info=True) as lines:
+        report = Pipeline(default_sct(), config, out, status=_stage_status(lines), progress=lines.update).run()
     for run in report["results"]:
         o = run["overall"]
         console.print(f"{run['label']}: success rate {o['success_rate']:.2f}, progress score {o['progress_score']:.2f}",
@@ -52,32 +55,14 @@ def run_command(config_file, recipe, out, overrides, as_json) -> None:
         click.echo(report["files"]["markdown"])
 
 
-class _StageBars:
-    """A line per finished stage and a progress bar for the running one, on stderr."""
+def _stage_status(lines: ProgressLines) -> Callable[[str, str], None]:
+    """The pipeline's ``status`` callback: a stage "running" starts its progress, any other
+    message ends it with a ``stage: message`` line."""
 
-    def __init__(self, console):
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-        self.console = console
-        self.bars = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                             TextColumn("{task.fields[info]}"), TimeElapsedColumn(), console=console, transient=True)
-        self.tasks: dict[str, int] = {}
-
-    def __enter__(self) -> "_StageBars":
-        self.bars.start()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.bars.stop()
-
-    def status(self, stage: str, message: str) -> None:
+    def status(stage: str, message: str) -> None:
         if message == "running":
-            self.tasks[stage] = self.bars.add_task(stage, total=None, info="")
-            return
-        if stage in self.tasks:
-            self.bars.remove_task(self.tasks.pop(stage))
-        self.console.print(f"{stage}: {message}", markup=False, highlight=False)
+            lines.start(stage, unit="step" if stage.startswith("train:") else "")
+        else:
+            lines.finish(stage, message)
 
-    def progress(self, stage: str, done: int, total: int, info: str) -> None:
-        if stage in self.tasks:
-            self.bars.update(self.tasks[stage], completed=done, total=total or None, info=info)
+    return status

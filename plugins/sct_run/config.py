@@ -1,9 +1,11 @@
 """What ``sct run`` does: one config (TOML or JSON), with an embedded default for 2 CPU cores.
 
-The embedded default is the SCT recipe scaled to a CPU: built-in Blocksworld, 800 training
-problems of optimal length <= 6 with plan-only targets (``data.cot = "none"``: a model built
-from scratch cannot write 2,000-token CoT in minutes), a 4-layer Llama model built from a
-BPE tokenizer trained on the data, SFT, then CPO, evaluated greedily on the held-out split.
+The embedded default is the SCT recipe scaled to a CPU: built-in Blocksworld, training problems
+with 3-5 blocks from the ``bw-small`` suite's families (stack, unstack, reorder; every optimal
+length such problems have) with plan-only targets (``data.cot = "none"``: a model built from
+scratch cannot write 2,000-token CoT in minutes) in the ``compact`` prompt style (the states
+only), a 4-layer Llama model (width 192) built from a word-level tokenizer trained on the
+data, SFT, then CPO, evaluated greedily on 200 held-out problems and on ``bw-classic``.
 Every section's fields are checked when the file is read; ``[sft]``, ``[rl]`` and ``[dpo]``
 take the fields of ``sct_train``'s settings (less ``model``, ``data`` and ``output_dir``,
 which the pipeline sets), starting from the paper's values in a config file.
@@ -19,6 +21,7 @@ from sct_train.settings import SETTINGS
 
 from sct_sdk.configs import choice, from_mapping
 from sct_sdk.errors import ConfigError
+from sct_sdk.prompts import PROMPT_STYLES
 
 #: fields the pipeline fills in for every trainer
 PIPELINE_FIELDS = ("model", "data", "output_dir")
@@ -46,20 +49,27 @@ class DomainConfig:
 class DataConfig:
     """The training build (``sct data build``); ``cot`` overrides the recipe's CoT writer.
 
-    ``mix="domain"``: problems of the run's domain (its plugin's generator, or random walks),
-    lengths by ``buckets`` in ``[min_length, max_length]``; ``"paper"``: the paper's
-    Blocksworld mix (Hard, Reorder, Align; 5,805 training problems, scaled to ``n``), whose
-    held-out share is the paper's.
+    ``mix="domain"``: problems of the run's domain (the families of its registered suite
+    ``suite``, by default the first suite of the domain; random walks for a domain without
+    one, where ``suite`` and ``lengths`` do not apply), lengths in ``[min_length, max_length]``
+    shared by ``buckets`` (``lengths="buckets"``) or as the families draw them (``"natural"``); ``"paper"``: the paper's Blocksworld mix
+    (Hard, Reorder, Align; 5,805 training problems, scaled to ``n``), whose held-out share is
+    the paper's.  ``n`` counts training problems; ``held_out`` is the held-out share of all.
+    ``suboptimal``: share of targets that are the planner's plans instead of certified optimal
+    ones; ``repeats``: training problems may repeat one another (never a held-out one).
     """
 
     mix: str = choice("domain", "domain", "paper")
     n: int = 800
     held_out: float = 0.1
     cot: str | None = choice(None, *COT_CHOICES)
+    suite: str | None = None
+    lengths: str = choice("buckets", "buckets", "natural")
     min_length: int = 1
     max_length: int = 6
     buckets: tuple[int, ...] = (1, 0, 0, 0)
     suboptimal: float = 0.25
+    repeats: bool = False
     workers: int = 2
     seed: int = 0
 
@@ -73,19 +83,30 @@ class DataConfig:
         if self.workers < 1:
             raise ConfigError("workers", f"must be at least 1, got {self.workers}")
 
+    @property
+    def held_out_count(self) -> int:
+        """How many held-out problems a ``domain`` mix draws besides the ``n`` training ones."""
+        return round(self.n * self.held_out / (1 - self.held_out))
+
 
 @dataclass(frozen=True)
 class BaseModelConfig:
     """``path``: a Hugging Face causal-LM directory to start from; without one, a Llama model is
-    built from scratch with a tokenizer trained on the training data (the other fields)."""
+    built from scratch with a tokenizer trained on the training data (the other fields).
+
+    ``prompt_style``: how tasks are put to the model in training and evaluation (recorded in
+    the model directory); unset: ``compact`` for a model built here, else the style recorded
+    in ``path`` or the paper's prompt.
+    """
 
     path: str | None = None
-    tokenizer: str = choice("bpe", "bpe", "word")
+    tokenizer: str = choice("word", "word", "bpe")
     vocab_size: int = 4096
-    hidden_size: int = 128
+    hidden_size: int = 192
     num_layers: int = 4
     num_heads: int = 4
-    max_position_embeddings: int = 2048
+    max_position_embeddings: int = 1024
+    prompt_style: str | None = choice(None, *PROMPT_STYLES)
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -98,13 +119,16 @@ class EvalConfig:
     """Evaluation of the base model and of the model after each stage (``sct eval``).
 
     ``n``: tasks per held-out entry; ``suites``: registered suites (or folders) to evaluate
-    on besides the held-out split; ``models``: more models to compare (model strings)."""
+    on besides the held-out split; ``models``: more models to compare (model strings);
+    ``base``: evaluate the base model too (a model built from scratch is untrained: the
+    embedded default leaves it out)."""
 
     n: int = 50
     suites: tuple[str, ...] = ()
     max_tokens: int = 160
     k: int = 5
     models: tuple[str, ...] = ()
+    base: bool = True
 
     def __post_init__(self) -> None:
         if self.n < 1 or self.max_tokens < 1 or self.k < 1:
@@ -113,13 +137,13 @@ class EvalConfig:
 
 #: the embedded default's trainer settings (CPU scale); a config file's trainer tables start
 #: from the paper's settings (the dataclass defaults) instead
-DEFAULT_SFT = {"epochs": 3.0, "learning_rate": 1e-3, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
-               "lr_scheduler": "cosine", "warmup_ratio": 0.03, "save_steps": 50, "logging_steps": 10,
-               "max_length": 1024}
+DEFAULT_SFT = {"epochs": 2.0, "learning_rate": 1e-3, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
+               "lr_scheduler": "cosine", "warmup_ratio": 0.03, "save_steps": 250, "logging_steps": 25,
+               "max_length": 1024, "group_by_length": True}
 DEFAULT_RL = {"max_steps": 40, "learning_rate": 2e-5, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
-              "num_generations": 8, "save_steps": 10, "sampling": {"max_new_tokens": 96}}
+              "num_generations": 8, "save_steps": 10, "sampling": {"max_new_tokens": 192}}
 DEFAULT_DPO = {"epochs": 1.0, "learning_rate": 5e-5, "per_device_batch_size": 4, "gradient_accumulation_steps": 1,
-               "limit": 200, "save_steps": 25, "sampling": {"max_new_tokens": 96}}
+               "limit": 200, "save_steps": 25, "sampling": {"max_new_tokens": 192}}
 
 
 @dataclass(frozen=True)
@@ -139,6 +163,11 @@ class RunConfig:
     def __post_init__(self) -> None:
         for kind in SETTINGS:
             self.trainer(kind, "<model>", "<data>", "<out>")  # every field checked before any work
+        held = self.data.held_out_count
+        if self.data.mix == "domain" and held < self.eval.n:
+            raise ConfigError("eval.n", f"the evaluation asks for {self.eval.n} held-out problems but the held-out "
+                                        f"split has {held} (data.n {self.data.n} x data.held_out {self.data.held_out}); "
+                                        "raise data.n or data.held_out, or lower eval.n")
 
     def trainer(self, kind: str, model: str, data: str, output_dir: str) -> Any:
         """The settings of one training stage."""
@@ -152,7 +181,9 @@ class RunConfig:
 
 #: the embedded default (``configs/run-default.toml`` holds the same): plan-only targets
 #: whatever the recipe's CoT (see the module doc), CPU-scale trainers
-EMBEDDED = {"data": {"cot": "none"}, "sft": DEFAULT_SFT, "rl": DEFAULT_RL, "dpo": DEFAULT_DPO}
+EMBEDDED = {"data": {"cot": "none", "suite": "bw-small", "lengths": "natural", "n": 6000, "held_out": 0.05,
+                     "max_length": 16, "suboptimal": 0.0, "repeats": True},
+            "eval": {"n": 200, "suites": ["bw-classic"], "max_tokens": 256, "base": False}, "sft": DEFAULT_SFT, "rl": DEFAULT_RL, "dpo": DEFAULT_DPO}
 
 
 def load_run_config(path: str | None, overrides: dict[str, Any] | None = None) -> RunConfig:

@@ -67,6 +67,19 @@ class Pipeline:
             return None
         return self.config.base_model.path if self.recipe.cot_author == "base" else self.config.teacher
 
+    @property
+    def prompt_style(self) -> str:
+        """How tasks are put to the models: ``base_model.prompt_style``, else ``compact`` for a
+        model built here, the style recorded in the base model's directory, or the paper's."""
+        from sct_sdk.prompts import DEFAULT_PROMPT_STYLE, recorded_prompt_style
+
+        cfg = self.config.base_model
+        if cfg.prompt_style:
+            return cfg.prompt_style
+        if not cfg.path:
+            return "compact"
+        return recorded_prompt_style(cfg.path) or DEFAULT_PROMPT_STYLE
+
     def _claim_folder(self) -> None:
         marker = self.out / "run.json"
         wanted = {"config": to_mapping(self.config)}
@@ -82,9 +95,8 @@ class Pipeline:
         from sct_train.runtime import quiet_libraries
 
         quiet_libraries()
-        domain = self._stage("domain", self._domain)
-        data = self._stage("data", lambda: self._data(domain))
-        models = [self._stage("base", lambda: self._base(data))]
+        domain, data, base = self.prepare()
+        models = [base]
         for index, stage in enumerate(self.recipe.stages, 1):
             previous = models[-1]
             name = f"{index}-{stage.label}"
@@ -94,6 +106,13 @@ class Pipeline:
 
         self.status("report", "writing the report")
         return write_report(self.out, self.config, self.recipe, domain, data, models, evaluation)
+
+    def prepare(self) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+        """Run (or resume) the stages before training: the domain, the data and the base model."""
+        domain = self._stage("domain", self._domain)
+        data = self._stage("data", lambda: self._data(domain))
+        base = self._stage("base", lambda: self._base(data))
+        return domain, data, base
 
     def _stage(self, name: str, work: Callable[[], dict[str, Any]]) -> dict[str, Any]:
         if name in self.stages:
@@ -153,18 +172,22 @@ class Pipeline:
 
             mix = PAPER_MIX if cfg.n == PAPER_MIX.train else PAPER_MIX.scaled(cfg.n)
         else:
+            generated = domain["generator"]  # a suite's families draw the problems; else random walks
             mix = single_domain_mix(name, tuple(domain["seeds"]), "auto", cfg.n, cfg.held_out, cfg.buckets,
-                                    cfg.min_length, cfg.max_length, cfg.seed, 10, "changed")
+                                    cfg.min_length, cfg.max_length, cfg.seed, 10, "changed",
+                                    suite=cfg.suite if generated else None,
+                                    distribution="natural" if generated and cfg.lengths == "natural" else "weighted")
         folder = self.out / "data"
 
         def progress(phase: str, done: int, total: int) -> None:
             self.progress("data", done, total, phase)
 
-        config = BuildConfig(mix=mix, cot=self.cot, model=self.cot_author, suboptimal=cfg.suboptimal)
+        config = BuildConfig(mix=mix, cot=self.cot, model=self.cot_author, suboptimal=cfg.suboptimal, repeats=cfg.repeats,
+                             prompt_style=self.prompt_style)
         result = build_dataset(folder, config, workers=cfg.workers, progress=progress)
         splits = [row["split"] for row in result.rows]
-        return {"folder": str(folder), "cot": self.cot, "train": splits.count("train"),
-                "held_out": splits.count("held_out")}
+        return {"folder": str(folder), "cot": self.cot, "prompt_style": self.prompt_style,
+                "train": splits.count("train"), "held_out": splits.count("held_out")}
 
     def _base(self, data: dict[str, Any]) -> dict[str, Any]:
         cfg = self.config.base_model
@@ -173,6 +196,8 @@ class Pipeline:
         from sct_hf.tiny import build_tiny_model
         from sct_train.rows import load_rows
 
+        from sct_sdk.prompts import record_prompt_style
+
         folder, staging = self.out / "models" / "base", self.out / "models" / "base.tmp"
         shutil.rmtree(staging, ignore_errors=True)
         rows = load_rows(data["folder"], "train")
@@ -180,9 +205,11 @@ class Pipeline:
         build_tiny_model(staging, texts, tokenizer=cfg.tokenizer, vocab_size=cfg.vocab_size, hidden_size=cfg.hidden_size,
                          num_layers=cfg.num_layers, num_heads=cfg.num_heads,
                          max_position_embeddings=cfg.max_position_embeddings, seed=cfg.seed)
+        record_prompt_style(staging, self.prompt_style)
         shutil.rmtree(folder, ignore_errors=True)
         os.replace(staging, folder)
-        return {"label": "base", "model": str(folder), "built": True, "parameters": _parameters(folder)}
+        return {"label": "base", "model": str(folder), "built": True, "parameters": _parameters(folder),
+                "tokenizer": cfg.tokenizer}
 
     def _train(self, stage, name: str, previous: dict[str, Any], data: dict[str, Any]) -> dict[str, Any]:
         from sct_train.dpo import train_dpo
@@ -213,7 +240,8 @@ class Pipeline:
         from sct_eval import EvalOptions, Method, evaluate
 
         cfg = self.config.eval
-        specs = [m["model"] for m in models] + list(cfg.models)
+        evaluated = models if cfg.base or not self.recipe.stages else models[1:]
+        specs = [m["model"] for m in evaluated] + list(cfg.models)
         method = Method.of(self.recipe.method, cfg.k)
 
         def progress(label: str, done: int, total: int) -> None:
@@ -221,7 +249,8 @@ class Pipeline:
 
         result = evaluate(self.sct, specs, [data["folder"], *cfg.suites], [method], self.out / "eval", n=cfg.n,
                           options=EvalOptions(max_tokens=cfg.max_tokens, concurrency=1), progress=progress,
-                          plots=False)  # the report draws its own, with the models' labels
+                          plots=False,  # the report draws its own, with the models' labels
+                          names={m["model"]: m["label"] for m in models})
         return {"folder": str(result.out), "summary": result.summary,
                 "files": {k: str(v) for k, v in result.files.items()}}
 

@@ -52,6 +52,8 @@ def markdown(report: dict[str, Any], models: list[dict]) -> str:
              f"- training data: {data['train']} problems, {data['held_out']} held out, CoT `{data['cot']}`"
              + (f" (the recipe's is `{recipe['cot']}`; set `data.cot` to use it)"
                 if recipe["cot"] and recipe["cot"] != data["cot"] else "") + f" (`{data['folder']}`)",
+             f"- base model: {_base_line(models[0])}; prompt style `{data.get('prompt_style', 'paper')}` "
+             "(in training and evaluation; recorded in every model directory)",
              f"- stages: {' -> '.join(recipe['stages']) or 'none (inference baseline)'}; evaluated with "
              f"`{recipe['method']}`", ""]
     suites = report["suites"]
@@ -69,6 +71,7 @@ def markdown(report: dict[str, Any], models: list[dict]) -> str:
     lines += ["| model | " + " | ".join(categories) + " |", "|---|" + "---|" * len(categories)]
     for run in report["results"]:
         lines.append(f"| {run['label']} | " + " | ".join(str(run["overall"]["failures"][c]) for c in categories) + " |")
+    lines += ["", "## What each stage added", ""] + stage_gains(report["results"], suites)
     lines += ["", "## Training", "", "| stage | steps | seconds | tokens/s | " + " | ".join(_all_curve_keys()) + " |",
               "|---|---|---|---|" + "---|" * len(_all_curve_keys())]
     for m in models[1:]:
@@ -82,6 +85,44 @@ def markdown(report: dict[str, Any], models: list[dict]) -> str:
               "`train.json` (RL: `dual.jsonl` holds the multiplier per step).", "",
               "![results](results.png)", "", "![training](training.png)", ""]
     return "\n".join(lines)
+
+
+def _base_line(base: dict) -> str:
+    if not base.get("built"):
+        return f"`{base['model']}`"
+    return f"built here ({base['parameters']:,} parameters, {base.get('tokenizer', 'bpe')} tokenizer)"
+
+
+def stage_gains(results: list[dict], suites: list[str]) -> list[str]:
+    """One line per training stage: its change in success rate and progress score against the
+    model it started from, overall and per suite; a stage that improved nothing says so."""
+    lines = []
+    by_label = {run["label"]: run for run in results}
+    for run in results:
+        start = run["label"].rpartition("+")[0]
+        previous = by_label.get(start)
+        if previous is None:
+            if start:
+                o = run["overall"]
+                lines.append(f"- `{run['label']}`: overall success {o['success_rate']:.2f}, progress "
+                             f"{o['progress_score']:.2f}; `{start}` was not evaluated (`eval.base = false`: "
+                             "a model built from scratch solves nothing before training)")
+            continue
+        parts = [f"{name} {_delta(run, previous, name)}" for name in suites if name in run["suites"]]
+        success = run["overall"]["success_rate"] - previous["overall"]["success_rate"]
+        progress = run["overall"]["progress_score"] - previous["overall"]["progress_score"]
+        verdict = "" if success > 0 or progress > 0 else " — no improvement on the model it started from"
+        lines.append(f"- `{run['label']}` against `{previous['label']}`: overall success {success:+.2f}, "
+                     f"progress {progress:+.2f} ({'; '.join(parts)}){verdict}")
+    return lines or ["- no training stage"]
+
+
+def _delta(run: dict, previous: dict, suite: str) -> str:
+    now, before = run["suites"][suite], previous["suites"].get(suite)
+    if not before:
+        return "-"
+    return (f"{now['success_rate'] - before['success_rate']:+.2f} / "
+            f"{now['progress_score'] - before['progress_score']:+.2f}")
 
 
 def _cell(stats: dict | None) -> str:

@@ -30,7 +30,8 @@ def block_name(index: int) -> str:
 
 
 def random_towers(rng: random.Random, n: int, new_tower: float = 0.4) -> list[int]:
-    """A random configuration of ``n`` blocks: ``below[b]`` is a block or ``TABLE``."""
+    """A random configuration of ``n`` blocks: ``below[b]`` is a block or ``TABLE``
+    (``new_tower``: the chance that a block starts a tower of its own; 0: one tower)."""
     order = list(range(n))
     rng.shuffle(order)
     below = [TABLE] * n
@@ -78,16 +79,25 @@ def moves_to_steps(init: Sequence[int], moves: Sequence[Move],
 
 @dataclass(frozen=True)
 class BlocksFamily:
-    """Stack, unstack or reorder tasks in the ``blocksworld`` domain."""
+    """Stack, unstack or reorder tasks in the ``blocksworld`` domain.
+
+    ``blocks=(lo, hi)``: every task has a number of blocks drawn uniformly from ``lo..hi`` and
+    random configurations of the family's kind, whatever the target length (a suite with the
+    ``natural`` distribution then sees every optimal length such tasks have); without it the
+    number of blocks follows the target length.
+    """
 
     name: str  # "stack", "unstack" or "reorder"
     domain_file: str = "blocksworld.pddl"
     min_length: int = 2
     max_length: int = 2 * (MAX_BLOCKS - 1)
     list_objects: str = "int"
+    blocks: tuple[int, int] | None = None
 
     def configurations(self, rng: random.Random, target: int) -> tuple[list[int], list[int]]:
         """Initial and goal configurations aimed at ``target`` actions."""
+        if self.blocks is not None:
+            return self._sized(rng, rng.randint(*self.blocks))
         moves = max(1, target // 2)
         if self.name == "stack":  # table blocks -> one tower: 2 (n - 1) actions
             n = min(MAX_BLOCKS, moves + 1)
@@ -110,6 +120,18 @@ class BlocksFamily:
             return init, [TABLE] * n
         n = max(2, min(MAX_BLOCKS, moves + rng.randint(-2, 1)))
         return random_towers(rng, n), random_towers(rng, n)
+
+    def _sized(self, rng: random.Random, n: int) -> tuple[list[int], list[int]]:
+        """Random configurations of ``n`` blocks of this family's kind (init and goal differ)."""
+        while True:
+            if self.name == "stack":
+                init, goal = [TABLE] * n, random_towers(rng, n, new_tower=0.0)
+            elif self.name == "unstack":
+                init, goal = random_towers(rng, n), [TABLE] * n
+            else:
+                init, goal = random_towers(rng, n), random_towers(rng, n)
+            if init != goal:
+                return init, goal
 
     def draw(self, rng: random.Random, target: int) -> CertifiedTask:
         while True:

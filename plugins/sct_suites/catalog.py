@@ -45,10 +45,14 @@ class BuiltinDomain:
 
 
 STACK, UNSTACK, REORDER = BlocksFamily("stack"), BlocksFamily("unstack"), BlocksFamily("reorder")
+#: the same kinds with 3-5 blocks (optimal lengths 2-16), the CPU default's training and held-out tasks
+SMALL = tuple(BlocksFamily(kind, max_length=16, blocks=(3, 5)) for kind in ("stack", "unstack", "reorder"))
 
 SUITES: tuple[Suite, ...] = (
     Suite("bw-classic", "Blocksworld Classic: stack, unstack and reorder; optimal lengths ~ N(10, 4) in 1-20",
           (STACK, UNSTACK, REORDER), distribution="normal", max_length=20),
+    Suite("bw-small", "Blocksworld with 3-5 blocks: stack, unstack and reorder, every optimal length such "
+                      "tasks have (2-16)", SMALL, distribution="natural", max_length=16),
     Suite("bw-hard", "Blocksworld Hard: stack, unstack and reorder; lengths up to 60, balanced over buckets",
           (STACK, UNSTACK, REORDER)),
     Suite("bw-hard-stack", "Blocksworld Hard, stack: table blocks into one tower (stack-200)", (STACK,)),

@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from sct_sdk.errors import SctError
+from sct_sdk.progress_lines import ProgressLines
 
 
 def installed_suites() -> dict:
@@ -100,8 +101,6 @@ def build_command(name, n, seed, out, min_length, max_length, bucket, no_plot, a
     An interrupted build resumes when run again with the same options.
     Exit status: 0 built, 2 bad input (unknown suite, impossible length target).
     """
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
     from .export import SuiteWriter, plot_distribution
 
     suite = find_suite(name)
@@ -112,10 +111,9 @@ def build_command(name, n, seed, out, min_length, max_length, bucket, no_plot, a
     writer = SuiteWriter(suite, out_dir, seed)
     started = time.perf_counter()
     console = _stderr()
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=console, transient=True) as bar:
-        job = bar.add_task(f"building {suite.name}", total=n)
-        report = writer.build(n, validate=_validator(), progress=lambda done: bar.update(job, completed=done))
+    with ProgressLines(console) as lines:
+        report = writer.build(n, validate=_validator(),
+                              progress=lambda done: lines.update(f"building {suite.name}", done, n))
     elapsed = time.perf_counter() - started
     plot = None if no_plot else plot_distribution(report.rows, suite, out_dir / "distribution.png")
     _print_summary(console, suite, report.rows, elapsed, report.reused)

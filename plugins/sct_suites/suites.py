@@ -65,9 +65,10 @@ class Suite:
     """A named benchmark: families cycled over task indices, lengths drawn to a distribution.
 
     ``distribution`` is ``"balanced"`` (task ``i`` falls in bucket ``i mod 4``; a length drawn
-    uniformly there is the target, met within one action when possible) or ``"normal"``
+    uniformly there is the target, met within one action when possible), ``"normal"``
     (targets ``round(N(mean, sd))`` clipped to ``[min_length, max_length]``, each task within
-    one action of its target).
+    one action of its target) or ``"natural"`` (no target: lengths as the families draw them,
+    within ``[min_length, max_length]``; for families that fix their own size, ``blocks=``).
     """
 
     name: str
@@ -128,6 +129,11 @@ class Suite:
         windows = self._windows()
         _, lo, hi = windows[index % len(windows)]
         for attempt in range(MAX_ATTEMPTS):
+            if self.distribution == "natural":
+                drawn = family.draw(rng, self.max_length)
+                if self.min_length <= drawn.length <= self.max_length:
+                    return self._task(index, drawn)
+                continue
             if self.distribution == "normal":
                 target = min(self.max_length, max(self.min_length, round(rng.gauss(self.mean, self.sd))))
                 lo, hi = max(self.min_length, target - 1), min(self.max_length, target + 1)
@@ -139,12 +145,14 @@ class Suite:
             # near the target first (lengths spread evenly over the bucket), anywhere in it later
             near = abs(drawn.length - target) <= 1 or attempt >= MAX_ATTEMPTS // 2
             if near and lo <= drawn.length <= hi:
-                task_id = f"{self.name}-{index:04d}"
-                problem = replace(drawn.problem, name=task_id)
-                return SuiteTask(task_id, index, self.name, bucket_of(drawn.length, self.buckets),
-                                 replace(drawn, problem=problem))
+                return self._task(index, drawn)
         raise SctError(f"suite '{self.name}': found no {family.name} task with optimal length in "
                        f"[{lo}, {hi}] after {MAX_ATTEMPTS} attempts (task {index}, seed {seed})")
+
+    def _task(self, index: int, drawn: CertifiedTask) -> SuiteTask:
+        task_id = f"{self.name}-{index:04d}"
+        problem = replace(drawn.problem, name=task_id)
+        return SuiteTask(task_id, index, self.name, bucket_of(drawn.length, self.buckets), replace(drawn, problem=problem))
 
     def tasks(self, n: int | None = None, seed: int = 0) -> Iterator[SuiteTask]:
         """Tasks ``0 .. n-1`` in order (``n`` defaults to ``default_n``)."""

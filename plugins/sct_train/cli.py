@@ -9,6 +9,7 @@ from typing import Any
 import click
 
 from sct_sdk.errors import SctError
+from sct_sdk.progress_lines import ProgressLines
 
 
 def parse_overrides(pairs: tuple[str, ...]) -> dict[str, Any]:
@@ -73,9 +74,8 @@ def _train_command(kind: str):
 
 
 def run_training(kind: str, settings: Any) -> dict[str, Any]:
-    """Run one trainer with a rich progress bar on stderr."""
+    """Run one trainer with its progress on stderr."""
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from .dpo import train_dpo
     from .rl import train_rl
@@ -83,16 +83,11 @@ def run_training(kind: str, settings: Any) -> dict[str, Any]:
     from .sft import train_sft
 
     console = Console(stderr=True)
-    bar = Progress(TextColumn(f"[bold]{kind}"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
-                   TimeElapsedColumn(), console=console, transient=True)
-    task = bar.add_task(kind, total=None, info="")
-
-    def progress(step: int, total: int, logs: dict[str, Any]) -> None:
-        bar.update(task, completed=step, total=total or None, info=progress_info(logs))
-
     trainer = {"sft": train_sft, "rl": train_rl, "dpo": train_dpo}[kind]
-    with bar:
-        summary = trainer(settings, progress=progress)
+    with ProgressLines(console, info=True) as lines:
+        lines.start(kind, unit="step")
+        summary = trainer(settings, progress=lambda step, total, logs: lines.update(kind, step, total,
+                                                                                   progress_info(logs)))
     rate = summary["throughput"]["tokens_per_second"]
     console.print(f"{kind}: {summary['global_step']} steps, {rate or 0:.0f} tokens/s; model in {summary['model']}",
                   markup=False, highlight=False, soft_wrap=True)

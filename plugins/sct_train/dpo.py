@@ -17,7 +17,7 @@ from sct_sdk import Sct
 from sct_sdk.errors import SctError
 from sct_sdk.resultlog import ResultLog
 
-from .rows import answer_text, load_rows, prompt_messages
+from .rows import answer_text, load_rows, prompt_messages, rows_prompt_style
 from .runtime import (
     Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
 )
@@ -99,5 +99,5 @@ def train_dpo(settings: DPOSettings, sct: Sct | None = None, progress: Progress 
                          callbacks=progress_callbacks(progress))
     chosen_from = [pair["chosen_from"] for _, pair in pairs]
     extra = {"rows": len(rows), "pairs": len(pairs), "chosen_from_reference": chosen_from.count("reference"),
-             "prompts_all_succeeded": len(rows) - len(pairs)}
+             "prompts_all_succeeded": len(rows) - len(pairs), "prompt_style": rows_prompt_style(rows, settings.model)}
     return run_trainer(trainer, settings, "dpo", extra)

@@ -8,7 +8,7 @@ from typing import Any
 from sct_sdk import Sct
 
 from .dual import DualAscent
-from .rows import load_rows, rl_dataset
+from .rows import load_rows, rl_dataset, rows_prompt_style
 from .runtime import (
     Progress, common_args, finished, last_checkpoint, load_tokenizer, peft_config, progress_callbacks,
     run_trainer,
@@ -63,7 +63,8 @@ def train_rl(settings: RLSettings, sct: Sct | None = None, progress: Progress | 
                           peft_config=peft_config(settings), callbacks=callbacks)
     if dual is not None:
         dual.trainer = trainer
-    extra: dict[str, Any] = {"rows": len(rows), "objective": settings.objective}
+    extra: dict[str, Any] = {"rows": len(rows), "objective": settings.objective,
+                             "prompt_style": rows_prompt_style(rows, settings.model)}
     if dual is not None:
         extra["dual_log"] = str(dual.log_path)
     return run_trainer(trainer, settings, "rl", extra)

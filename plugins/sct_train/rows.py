@@ -40,6 +40,20 @@ def _read_parquet(path: Path) -> list[dict[str, Any]]:
     return pq.read_table(path).to_pylist()
 
 
+def rows_prompt_style(rows: list[dict[str, Any]], model: str) -> str | None:
+    """The prompt style a model trained on ``rows`` learns: the rows' ``prompt_style`` (one for
+    all), else the style recorded in ``model``'s directory, else ``None`` (none known)."""
+    from sct_sdk.prompts import prompt_style, recorded_prompt_style
+
+    styles = {row.get("prompt_style") for row in rows} - {None}
+    if len(styles) > 1:
+        raise SctError(f"the training rows mix the prompt styles {', '.join(sorted(styles))}: "
+                       "a model learns one; build the data with one --prompt-style")
+    if styles:
+        return prompt_style(styles.pop()).name
+    return recorded_prompt_style(model) if Path(model).is_dir() else None
+
+
 def prompt_messages(row: dict[str, Any]) -> list[dict[str, Any]]:
     """Every turn before the answer (system and user)."""
     return row["messages"][:-1]

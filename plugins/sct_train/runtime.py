@@ -109,8 +109,11 @@ def finished(output_dir: str | Path) -> dict[str, Any] | None:
 
 
 def save_final(trainer: Any, output_dir: str | Path, summary: dict[str, Any]) -> Path:
-    """Write the trained model (LoRA merged) and its tokenizer to ``output_dir/final``, then the
-    summary: a kill leaves either no ``train.json`` or a complete model."""
+    """Write the trained model (LoRA merged), its tokenizer and the prompt style it learned
+    (``summary["prompt_style"]``, when known) to ``output_dir/final``, then the summary: a kill
+    leaves either no ``train.json`` or a complete model."""
+    from sct_sdk.prompts import record_prompt_style
+
     out = Path(output_dir)
     final, staging = out / FINAL, out / (FINAL + ".tmp")
     shutil.rmtree(staging, ignore_errors=True)
@@ -120,6 +123,8 @@ def save_final(trainer: Any, output_dir: str | Path, summary: dict[str, Any]) ->
         model = model.merge_and_unload()
     model.save_pretrained(staging)
     trainer.processing_class.save_pretrained(staging)
+    if summary.get("prompt_style"):
+        record_prompt_style(staging, summary["prompt_style"])
     shutil.rmtree(final, ignore_errors=True)
     os.replace(staging, final)
     write_json_atomic(out / SUMMARY, summary)

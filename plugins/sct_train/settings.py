@@ -92,9 +92,12 @@ class SFTSettings(TrainSettings):
     """Supervised fine-tuning on the assistant turns (loss on the completion only).
 
     ``max_length``: truncate longer examples (``None``: keep every token).
+    ``group_by_length``: batches of examples of similar length (less padding, the same
+    examples per epoch) instead of uniformly shuffled ones.
     """
 
     max_length: int | None = None
+    group_by_length: bool = False
 
 
 @dataclass(frozen=True)

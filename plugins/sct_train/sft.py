@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .rows import load_rows, sft_dataset
+from .rows import load_rows, rows_prompt_style, sft_dataset
 from .runtime import (
     Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
 )
@@ -22,7 +22,8 @@ def train_sft(settings: SFTSettings, progress: Progress | None = None) -> dict[s
     if done is not None:
         return done
     trainer, rows = sft_trainer(settings, progress)
-    return run_trainer(trainer, settings, "sft", {"rows": len(rows)})
+    return run_trainer(trainer, settings, "sft",
+                       {"rows": len(rows), "prompt_style": rows_prompt_style(rows, settings.model)})
 
 
 def sft_trainer(settings: SFTSettings, progress: Progress | None = None) -> tuple[Any, list[dict[str, Any]]]:
@@ -30,7 +31,8 @@ def sft_trainer(settings: SFTSettings, progress: Progress | None = None) -> tupl
     from trl import SFTConfig, SFTTrainer
 
     rows = load_rows(settings.data, settings.split, settings.limit)
-    args = SFTConfig(**common_args(settings), max_length=settings.max_length, completion_only_loss=True)
+    args = SFTConfig(**common_args(settings), max_length=settings.max_length, completion_only_loss=True,
+                     train_sampling_strategy="group_by_length" if settings.group_by_length else "random")
     trainer = SFTTrainer(model=settings.model, args=args, train_dataset=sft_dataset(rows),
                          processing_class=load_tokenizer(settings.model), peft_config=peft_config(settings),
                          callbacks=progress_callbacks(progress))
