@@ -1,32 +1,56 @@
-"""The embedded default's learning curve: held-out success against SFT steps, and SFT throughput.
+"""The small model's learning curve on held-out Blocksworld, and training throughput.
 
-The data, the base model and the SFT settings are those of `sct run`'s embedded default (or of
-``--config``); SFT keeps a checkpoint every ``--every`` steps, and each checkpoint is evaluated
-greedily (batched) on the held-out split and, with ``--suite``, on more suites.  Then the SFT
-step's throughput is measured beside a plain PyTorch loop (forward, backward, AdamW) over the
-same model and the same padded batches, in the same run.
+Five models are evaluated greedily on the same held-out problems: the untrained model, SFT
+on plan-only targets, SFT on symbol-only traces, SFT on symbolic CoT, and SFT (plan-only)
+followed by CPO.  All start from one randomly initialised Llama model whose BPE tokenizer is
+trained on the three datasets, which hold the same problems (one build per CoT writer, same
+seed).  Throughput is tokens per second of the SFT and RL steps, beside a plain PyTorch loop
+(forward, backward, AdamW) over the same model and batches as the peer.
 
-    .venv/bin/python benchmarks/learning_curve.py [--config FILE] [--every 250] [--eval-n 200] [--out runs/bench-curve]
+    .venv/bin/python benchmarks/learning_curve.py [--n 400] [--epochs 3] [--eval-n 30] [--out runs/bench-curve]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import time
-from dataclasses import replace
 from pathlib import Path
 
 from harness import console
 from rich.table import Table
 
 from sct_sdk import Sct
-from sct_sdk.prompts import record_prompt_style
+
+COTS = ("none", "symbol-only", "symbolic")
 
 
-def plain_torch_tokens_per_second(model_dir: str, data: str, batch: int, steps: int = 20) -> float:
-    """The peer: a bare PyTorch loop on the same model, tokenizer and rows (padded batches)."""
+def build_data(out: Path, n: int) -> dict[str, Path]:
+    from sct_data import BuildConfig, build_dataset
+    from sct_data.domain_mix import single_domain_mix
+
+    mix = single_domain_mix("blocksworld", (), "auto", n, 0.1, (1, 0, 0, 0), 1, 6, 0, 10, "changed")
+    folders = {}
+    for cot in COTS:
+        folders[cot] = out / "data" / cot
+        build_dataset(folders[cot], BuildConfig(mix=mix, cot=cot), workers=2)
+    return folders
+
+
+def build_base(out: Path, folders: dict[str, Path]) -> str:
+    from sct_hf.tiny import build_tiny_model
+    from sct_train.rows import load_rows
+
+    folder = out / "base"
+    if not (folder / "config.json").is_file():
+        texts = [m["content"] for f in folders.values() for row in load_rows(f) for m in row["messages"]]
+        build_tiny_model(folder, texts, tokenizer="bpe", hidden_size=128, num_layers=4, num_heads=4,
+                         max_position_embeddings=4096)
+    return str(folder)
+
+
+def plain_torch_tokens_per_second(model_dir: str, data: Path, batch: int = 8, steps: int = 10) -> float:
+    """The peer: a bare PyTorch loop on the same model, tokenizer and rows (full sequences)."""
     import torch
     from transformers import AutoModelForCausalLM, AutoTokenizer
 
@@ -50,67 +74,82 @@ def plain_torch_tokens_per_second(model_dir: str, data: str, batch: int, steps: 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--config", default=None, help="a run config [default: the embedded default]")
-    parser.add_argument("--every", type=int, default=250, help="SFT steps between evaluated checkpoints")
-    parser.add_argument("--eval-n", type=int, default=200)
-    parser.add_argument("--suite", action="append", default=[], help="more suites to evaluate each checkpoint on")
+    parser.add_argument("--n", type=int, default=400, help="training problems")
+    parser.add_argument("--epochs", type=float, default=3.0)
+    parser.add_argument("--rl-steps", type=int, default=40)
+    parser.add_argument("--eval-n", type=int, default=30)
     parser.add_argument("--out", default="runs/bench-curve")
     args = parser.parse_args()
 
     from sct_eval import EvalOptions, Method, evaluate
-    from sct_run.config import load_run_config
-    from sct_run.pipeline import Pipeline
+    from sct_run.config import DEFAULT_RL, DEFAULT_SFT
+    from sct_sdk.configs import from_mapping
     from sct_train.runtime import quiet_libraries
+    from sct_train.settings import RLSettings, SFTSettings
     from sct_train.sft import train_sft
 
     quiet_libraries()
     out = Path(args.out)
     sct = Sct()
-    config = load_run_config(args.config)
-    pipeline = Pipeline(sct, config, out / "run")
     started = time.perf_counter()
-    _, data, base = pipeline.prepare()
-    console.print(f"data and base model: {time.perf_counter() - started:.0f} s; "
-                  f"{data['train']} training, {data['held_out']} held-out problems; {base.get('parameters')} parameters")
-    settings = config.trainer("sft", base["model"], data["folder"], str(out / "sft"))
-    settings = replace(settings, save_steps=args.every, save_total_limit=10_000)
-    summary = train_sft(settings)
-    checkpoints = sorted((p for p in Path(settings.output_dir).glob("checkpoint-*")), key=lambda p: int(p.name.split("-")[1]))
-    table = Table(title=f"SFT learning curve: greedy success / progress on {args.eval_n} held-out problems"
-                        + (f" and {', '.join(args.suite)}" if args.suite else ""))
-    for column in ("step", "examples seen", "train loss", "held-out success", "held-out progress", *args.suite):
+    folders = build_data(out, args.n)
+    console.print(f"data: {args.n} problems x {len(COTS)} CoT writers in {time.perf_counter() - started:.0f} s")
+    base = build_base(out, folders)
+    models, summaries = {"untrained": base}, {}
+    for cot in COTS:
+        settings = from_mapping(SFTSettings, {**DEFAULT_SFT, "max_length": 4096, "epochs": args.epochs,
+                                              "model": base, "data": str(folders[cot]),
+                                              "output_dir": str(out / f"sft-{cot}")})
+        summaries[f"SFT {cot}"] = train_sft(settings)
+        models[f"SFT {cot}"] = summaries[f"SFT {cot}"]["model"]
+        console.print(f"SFT {cot}: {summaries[f'SFT {cot}']['throughput']['seconds']:.0f} s")
+    from sct_train.rl import train_rl
+
+    rl = from_mapping(RLSettings, {**DEFAULT_RL, "max_steps": args.rl_steps, "model": models["SFT none"],
+                                   "data": str(folders["none"]), "output_dir": str(out / "rl-cpo")})
+    summaries["SFT none + CPO"] = train_rl(rl, sct)
+    models["SFT none + CPO"] = summaries["SFT none + CPO"]["model"]
+
+    # the held-out problems are the same in the three builds; plan-only rows stand for them
+    max_tokens = {"SFT symbolic": 3000, "SFT symbol-only": 900}
+    table = Table(title=f"held-out Blocksworld (optimal length <= 6), {args.eval_n} problems, greedy")
+    for column in ("model", "success rate", "progress score", "mean tokens", "no-final", "invalid-step", "eval s"):
         table.add_column(column, justify="right")
-    losses = {e["step"]: e["loss"] for e in summary["log"] if "loss" in e}
-    curve = []
-    for checkpoint in checkpoints:
-        step = int(checkpoint.name.split("-")[1])
-        record_prompt_style(checkpoint, data["prompt_style"])  # trainer checkpoints record no style
-        result = evaluate(sct, [str(checkpoint)], [data["folder"], *args.suite], [Method("direct")],
-                          out / "eval" / checkpoint.name, n=args.eval_n,
-                          options=EvalOptions(max_tokens=config.eval.max_tokens, concurrency=1), plots=False)
-        run = result.summary["runs"][0]
-        held = next(s for name, s in run["suites"].items() if name not in args.suite)
-        loss = losses.get(max((s for s in losses if s <= step), default=0))
-        row = {"step": step, "examples": step * settings.per_device_batch_size * settings.gradient_accumulation_steps,
-               "loss": loss, "success": held["success_rate"], "progress": held["progress_score"],
-               "suites": {s: run["suites"][s]["success_rate"] for s in args.suite}}
-        curve.append(row)
-        table.add_row(str(step), str(row["examples"]), "-" if loss is None else f"{loss:.3f}", f"{row['success']:.2f}",
-                      f"{row['progress']:.2f}", *(f"{row['suites'][s]:.2f}" for s in args.suite))
+    results = {}
+    for label, model in models.items():
+        t0 = time.perf_counter()
+        result = evaluate(sct, [model], [str(folders["none"])], [Method("direct")], out / "eval" / label.replace(" ", "_"),
+                          n=args.eval_n, options=EvalOptions(max_tokens=max_tokens.get(label, 160), concurrency=1),
+                          plots=False)
+        overall = result.summary["runs"][0]["overall"]
+        results[label] = overall
+        table.add_row(label, f"{overall['success_rate']:.2f}", f"{overall['progress_score']:.2f}",
+                      f"{overall['mean_completion_tokens'] or 0:.0f}", str(overall["failures"]["no-final"]),
+                      str(overall["failures"]["invalid-step"]), f"{time.perf_counter() - t0:.0f}")
     console.print(table)
 
-    # throughput side by side, measured now under the same machine load
-    paired = replace(settings, output_dir=str(out / "throughput-sft"), max_steps=20, save_steps=1000, logging_steps=1)
+    # throughput side by side, measured now under the same machine load: sct's SFT step (trl)
+    # against the plain loop, 10 steps each on the same model, rows and batch size
+    paired = from_mapping(SFTSettings, {**DEFAULT_SFT, "max_steps": 10, "save_steps": 1000, "logging_steps": 1,
+                                        "model": base, "data": str(folders["none"]),
+                                        "output_dir": str(out / "throughput-sft")})
+    import shutil
+
     shutil.rmtree(paired.output_dir, ignore_errors=True)
     sct_rate = train_sft(paired)["throughput"]["tokens_per_second"]
-    peer = plain_torch_tokens_per_second(base["model"], data["folder"], settings.per_device_batch_size)
-    console.print(f"SFT {summary['global_step']} steps in {summary['throughput']['seconds']:.0f} s "
-                  f"({summary['throughput']['tokens_per_second']:.0f} tokens/s)")
-    console.print(f"same load, 20 steps of batch {settings.per_device_batch_size}: sct SFT (trl) {sct_rate:.0f} tokens/s, "
+    peer = plain_torch_tokens_per_second(base, folders["none"])
+    speed = Table(title="training throughput (tokens/s: prompt + completion tokens through forward and backward)")
+    for column in ("stage", "steps", "seconds", "tokens/s"):
+        speed.add_column(column, justify="right")
+    for label, summary in summaries.items():
+        t = summary["throughput"]
+        speed.add_row(label, str(t["steps"]), f"{t['seconds']:.0f}", f"{t['tokens_per_second']:.0f}")
+    console.print(speed)
+    console.print(f"same load, 10 steps of batch 8 (plan-only rows): sct SFT (trl) {sct_rate:.0f} tokens/s, "
                   f"plain PyTorch loop {peer:.0f} tokens/s: sct / plain = {sct_rate / peer:.2f}")
     (out / "learning_curve.json").write_text(json.dumps(
-        {"curve": curve, "sft": summary["throughput"], "paired_sft_tokens_per_second": sct_rate,
-         "plain_torch_tokens_per_second": peer, "args": vars(args)}, indent=2, default=str))
+        {"results": results, "throughput": {k: s["throughput"] for k, s in summaries.items()},
+         "paired_sft_tokens_per_second": sct_rate, "plain_torch_tokens_per_second": peer, "args": vars(args)}, indent=2, default=str))
     console.print(f"total {time.perf_counter() - started:.0f} s; {out / 'learning_curve.json'}")
 
 
