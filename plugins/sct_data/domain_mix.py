@@ -23,7 +23,7 @@ def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: i
 
     from sct_sdk import default_sct
 
-    from .mix import Mix, MixEntry, WalkSource
+    from .mix import Mix, MixEntry, WalkSource, held_out_for
 
     sct = default_sct()
     suites = [s for s in sct.problem_samplers if isinstance(s, Suite)
@@ -35,7 +35,7 @@ def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: i
                            f"(suites of '{domain}': {', '.join(s.name for s in suites) or 'none'})")
         suites = chosen
     lengths = {"weights": weights, "min_length": min_length, "max_length": max_length, "distribution": distribution}
-    held = round(n * held_out / (1 - held_out))
+    held = held_out_for(n, held_out)
     if sampler == "generator" or (sampler == "auto" and suites and not problems):
         if not suites:
             raise SctError(f"no plugin provides a problem generator for domain '{domain}'; "

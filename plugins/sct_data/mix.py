@@ -137,6 +137,11 @@ class Mix:
         return {i: ("held_out" if i in held else "train") for i in range(entry.total)}
 
 
+def held_out_for(train: int, share: float) -> int:
+    """How many problems to hold out beside ``train`` training ones so that they are ``share`` of all."""
+    return round(train * share / (1 - share))
+
+
 def task_id(entry: str, index: int) -> str:
     """The id of task ``index`` of mix entry ``entry`` (also the dataset row's ``id``)."""
     return f"{entry}-{index:05d}"

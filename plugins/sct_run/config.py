@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sct_data.config import COT_CHOICES
+from sct_data.mix import held_out_for
 from sct_train.settings import SETTINGS
 
 from sct_sdk.configs import choice, from_mapping
@@ -52,9 +53,9 @@ class DataConfig:
     ``mix="domain"``: problems of the run's domain (the families of its registered suite
     ``suite``, by default the first suite of the domain; random walks for a domain without
     one, where ``suite`` and ``lengths`` do not apply), lengths in ``[min_length, max_length]``
-    shared by ``buckets`` (``lengths="buckets"``) or as the families draw them (``"natural"``); ``"paper"``: the paper's Blocksworld mix
-    (Hard, Reorder, Align; 5,805 training problems, scaled to ``n``), whose held-out share is
-    the paper's.  ``n`` counts training problems; ``held_out`` is the held-out share of all.
+    shared by ``buckets`` (``lengths="buckets"``) or as the families draw them (``"natural"``);
+    ``"paper"``: the paper's Blocksworld mix (Hard, Reorder, Align; 5,805 training problems,
+    scaled to ``n``), whose held-out share is the paper's.  ``n`` counts training problems; ``held_out`` is the held-out share of all.
     ``suboptimal``: share of targets that are the planner's plans instead of certified optimal
     ones; ``repeats``: training problems may repeat one another (never a held-out one).
     """
@@ -86,7 +87,7 @@ class DataConfig:
     @property
     def held_out_count(self) -> int:
         """How many held-out problems a ``domain`` mix draws besides the ``n`` training ones."""
-        return round(self.n * self.held_out / (1 - self.held_out))
+        return held_out_for(self.n, self.held_out)
 
 
 @dataclass(frozen=True)
@@ -183,7 +184,8 @@ class RunConfig:
 #: whatever the recipe's CoT (see the module doc), CPU-scale trainers
 EMBEDDED = {"data": {"cot": "none", "suite": "bw-small", "lengths": "natural", "n": 6000, "held_out": 0.05,
                      "max_length": 16, "suboptimal": 0.0, "repeats": True},
-            "eval": {"n": 200, "suites": ["bw-classic"], "max_tokens": 256, "base": False}, "sft": DEFAULT_SFT, "rl": DEFAULT_RL, "dpo": DEFAULT_DPO}
+            "eval": {"n": 200, "suites": ["bw-classic"], "max_tokens": 256, "base": False},
+            "sft": DEFAULT_SFT, "rl": DEFAULT_RL, "dpo": DEFAULT_DPO}
 
 
 def load_run_config(path: str | None, overrides: dict[str, Any] | None = None) -> RunConfig:

@@ -182,8 +182,8 @@ class Pipeline:
         def progress(phase: str, done: int, total: int) -> None:
             self.progress("data", done, total, phase)
 
-        config = BuildConfig(mix=mix, cot=self.cot, model=self.cot_author, suboptimal=cfg.suboptimal, repeats=cfg.repeats,
-                             prompt_style=self.prompt_style)
+        config = BuildConfig(mix=mix, cot=self.cot, model=self.cot_author, suboptimal=cfg.suboptimal,
+                             repeats=cfg.repeats, prompt_style=self.prompt_style)
         result = build_dataset(folder, config, workers=cfg.workers, progress=progress)
         splits = [row["split"] for row in result.rows]
         return {"folder": str(folder), "cot": self.cot, "prompt_style": self.prompt_style,
