@@ -6,7 +6,7 @@ are length-grouped and padded, the loss is on the assistant turn only, AdamW wit
 and cosine decay, gradients clipped at 1.0.  Every ``--eval-every`` steps the model answers
 ``--eval-n`` held-out prompts greedily (batched) and each plan is validated by sct.
 
-    .venv/bin/python benchmarks/plain_sft.py RUN [--batch 8] [--lr 1e-3] [--steps 2000] [--eval-every 400]
+    .venv/bin/python benchmarks/plain_sft.py RUN [--batch 8] [--lr 5e-4] [--steps 1800] [--eval-every 600] [--threads 1]
 """
 
 from __future__ import annotations
@@ -70,14 +70,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="a `sct run` output folder (its data/ and models/base)")
     parser.add_argument("--batch", type=int, default=8)
-    parser.add_argument("--lr", type=float, default=1e-3)
-    parser.add_argument("--steps", type=int, default=2000)
-    parser.add_argument("--warmup", type=int, default=20)
+    parser.add_argument("--lr", type=float, default=5e-4)
+    parser.add_argument("--steps", type=int, default=1800)
+    parser.add_argument("--warmup", type=int, default=50)
     parser.add_argument("--hidden", type=int, default=192)
     parser.add_argument("--layers", type=int, default=4)
-    parser.add_argument("--eval-every", type=int, default=400)
+    parser.add_argument("--eval-every", type=int, default=600)
     parser.add_argument("--eval-n", type=int, default=100)
     parser.add_argument("--max-tokens", type=int, default=130)
+    parser.add_argument("--beta2", type=float, default=0.999, help="AdamW's second-moment decay")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="torch threads (1: two runs side by side on 2 cores without oversubscription)")
     args = parser.parse_args()
 
     import torch
@@ -87,6 +90,8 @@ def main() -> None:
     from sct_train.rows import load_rows
 
     torch.manual_seed(0)
+    if args.threads:
+        torch.set_num_threads(args.threads)
     run = Path(args.run)
     tokenizer = AutoTokenizer.from_pretrained(run / "models" / "base")
     train = [encode(tokenizer, row) for row in load_rows(run / "data", "train")]
@@ -96,7 +101,7 @@ def main() -> None:
                          max_position_embeddings=1024, tie_word_embeddings=True, pad_token_id=tokenizer.pad_token_id,
                          bos_token_id=tokenizer.bos_token_id, eos_token_id=tokenizer.eos_token_id)
     model = LlamaForCausalLM(config)
-    optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr)
+    optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, betas=(0.9, args.beta2), weight_decay=0.0)
     console.print(f"{vars(args)}; {sum(p.numel() for p in model.parameters()):,} parameters, {len(train)} rows")
     sct = Sct()
     stream = batches([len(ids) for ids, _ in train], args.batch, random.Random(0))

@@ -50,7 +50,7 @@ def test_builder_writes_a_loadable_model_directory(model_dir):
 def test_word_tokenizer_has_one_token_per_word_and_argument():
     tokenizer = train_tokenizer(CORPUS, "word")
     pieces = tokenizer.convert_ids_to_tokens(tokenizer("<FINAL>[[unstack, a, b], [put-down, a]]</FINAL>")["input_ids"])
-    assert pieces == ["<", "FINAL", ">[[", "unstack", ", a", ", b", "],", " [", "put-down", ", a", "]]</", "FINAL", ">"]
+    assert pieces == ["<", "FINAL", ">[[", "unstack", ", a", ", b", "], [", "put-down", ", a", "]]</", "FINAL", ">"]
     assert tokenizer.convert_ids_to_tokens(tokenizer("put-down zebra")["input_ids"]) == ["put-down", "<unk>"]
 
 

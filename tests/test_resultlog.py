@@ -44,3 +44,20 @@ def test_extend_writes_a_batch_once_and_skips_logged_ids(tmp_path):
     again = ResultLog(path)
     assert [(r["id"], r["x"]) for r in again] == [("a", 1), ("b", 2), ("c", 4)]
     assert len(path.read_text().splitlines()) == 3
+
+
+def test_writes_are_flushed_at_once_and_fsynced_at_most_once_per_interval(tmp_path, monkeypatch):
+    import os
+
+    synced = []
+    monkeypatch.setattr(os, "fsync", lambda fd: synced.append(fd))
+    path = tmp_path / "log.jsonl"
+    log = ResultLog(path, sync_interval=3600)
+    for i in range(5):
+        log.append({"id": i})
+        assert len(path.read_text().splitlines()) == i + 1  # flushed: another process sees it now
+    assert len(synced) == 1  # the first write only, within the hour
+    eager = ResultLog(tmp_path / "eager.jsonl", sync_interval=0)
+    for i in range(3):
+        eager.append({"id": i})
+    assert len(synced) == 4

@@ -62,6 +62,7 @@ def test_run_writes_the_report(toy_run):
     assert "prompt style `compact`" in markdown and "## What each stage added" in markdown
     assert "- `base+sft` against `base`: overall success" in markdown
     assert "| base+sft+rl-cpo |" in markdown and "the recipe's is `symbolic`" in markdown
+    assert "- `base+sft+rl-cpo` constraint: mean cost C per completion" in markdown
     for png in ("results.png", "training.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
     for stage in ("1-sft", "2-rl-cpo"):
@@ -69,6 +70,17 @@ def test_run_writes_the_report(toy_run):
     assert len((out / "models" / "2-rl-cpo" / "dual.jsonl").read_text().splitlines()) == 2
     for label in ("base", "base+sft", "base+sft+rl-cpo"):
         assert f"{label}: success rate" in result.stderr
+
+
+def test_the_report_says_where_the_cpo_cost_and_multiplier_went():
+    from sct_run.report import constraint_line
+
+    log = [{"step": i, "loss": 0.1, "cpo/cost": cost, "cpo/multiplier": mu, "cpo/cost_limit": 0.25}
+           for i, (cost, mu) in enumerate([(2.0, 1.0), (1.0, 1.1), (0.5, 1.12), (0.2, 1.1)], 1)]
+    assert constraint_line({"label": "base+sft+rl-cpo", "log": log}) == (
+        "- `base+sft+rl-cpo` constraint: mean cost C per completion 2.00 over the first 1 logged steps, "
+        "0.20 over the last 1 (fell; within the limit d = 0.25); multiplier 1.00 -> 1.10 (highest 1.12)")
+    assert constraint_line({"label": "base+sft", "log": [{"step": 1, "loss": 0.3}]}) == ""
 
 
 def test_a_second_run_resumes_every_stage(toy_run):

@@ -19,7 +19,7 @@ from click.testing import CliRunner  # noqa: E402
 
 from sct_cli.main import cli  # noqa: E402
 from sct_sdk import Sct  # noqa: E402
-from sct_sdk.errors import SctError  # noqa: E402
+from sct_sdk.errors import ConfigError, SctError  # noqa: E402
 from sct_train.dual import DualAscent  # noqa: E402
 from sct_train.dpo import PAIRS, _pair, train_dpo  # noqa: E402
 from sct_train.rl import DUAL_LOG, train_rl  # noqa: E402
@@ -56,6 +56,34 @@ def test_rows_become_prompt_completion_pairs(plan_data):
     assert [m["role"] for m in dataset[0]["prompt"]] == ["system", "user"]
     assert dataset[0]["completion"] == [{"role": "assistant", "content": answer_text(rows[0])}]
     assert answer_text(rows[0]).startswith("<FINAL>") and answer_text(rows[0]).endswith("</FINAL>")
+
+
+def test_length_grouped_batches_are_similar_in_length_and_come_in_random_order():
+    from sct_train.sft import LengthGroupedBatches
+
+    lengths = [random_length % 97 + 3 for random_length in range(0, 4000, 7)]  # 572 examples
+    sampler = LengthGroupedBatches(lengths, batch_size=4, seed=0, chunk=10)
+    order = list(sampler)
+    assert sorted(order) == list(range(len(lengths)))  # every example once an epoch
+    batches = [order[i:i + 4] for i in range(0, len(order), 4)]
+    spreads = [max(lengths[i] for i in b) - min(lengths[i] for i in b) for b in batches]
+    assert sum(spreads) / len(spreads) < 12  # shuffled examples: ~58 (lengths 3-99)
+    widths = [max(lengths[i] for i in b) for b in batches]
+    descents = sum(a > b for a, b in zip(widths, widths[1:]))
+    assert len(widths) / 4 < descents < 3 * len(widths) / 4  # not long-to-short sweeps
+    assert list(LengthGroupedBatches(lengths, 4, seed=0, chunk=10)) == order  # a resumed run sees the same
+    sampler.set_epoch(1)
+    assert list(sampler) != order and sorted(sampler) == list(range(len(lengths)))
+
+
+def test_offset_and_limit_pick_a_window_of_rows(plan_data):
+    every = load_rows(plan_data)
+    assert load_rows(plan_data, offset=2, limit=3) == every[2:5]
+    assert load_rows(plan_data, offset=len(every) - 1) == every[-1:]
+    with pytest.raises(SctError, match=f"offset {len(every)} leaves no rows \\(there are {len(every)}\\)"):
+        load_rows(plan_data, offset=len(every))
+    with pytest.raises(ConfigError, match="offset"):
+        SFTSettings(model="m", data="d", output_dir="o", offset=-1)
 
 
 def test_load_rows_errors(tmp_path, plan_data):

@@ -33,12 +33,13 @@ CHAT_TEMPLATE = (
     "{% if add_generation_prompt %}{{ '<|assistant|>\\n' }}{% endif %}"
 )
 
-#: word-level pieces: a word (letters, digits, ``_``, ``-``) or a run of other non-space characters,
-#: each with the ``", "`` or ``" "`` before it, or a run of whitespace.  The list format then takes
-#: one piece per argument (``[on, 3, 1]``: ``[``, ``on``, ``, 3``, ``, 1``, ``]``) and two between
-#: atoms (``],`` and `` [``).  Every character of a text is in exactly one piece, so decoding
-#: (concatenation) gives the text back exactly.
-WORD_PATTERN = r"(?:,? )?[\w\-]+|(?:,? )?[^\w\s]+|\s+"
+#: word-level pieces: a word (letters, digits, ``_``, ``-``) with the ``", "`` or ``" "`` before it;
+#: a run of other non-space characters, with its leading ``", "`` or ``" "``, that may go on over
+#: single spaces (``"], ["`` is one piece); or a run of whitespace.  The list format then takes one
+#: piece per argument (``[on, 3, 1]``: ``[``, ``on``, ``, 3``, ``, 1``, ``]``) and one between atoms
+#: (``], [``).  Every character of a text is in exactly one piece, so decoding (concatenation)
+#: gives the text back exactly.
+WORD_PATTERN = r"(?:,? )?[\w\-]+|(?:,? )?[^\w\s]+(?: [^\w\s]+)*|\s+"
 #: words every word-level vocabulary holds whatever its corpus: the integers of the paper's list
 #: format (object names) up to this bound, with and without their leading space
 RESERVED_INTEGERS = 100

@@ -138,7 +138,7 @@ class EvalConfig:
 
 #: the embedded default's trainer settings (CPU scale); a config file's trainer tables start
 #: from the paper's settings (the dataclass defaults) instead
-DEFAULT_SFT = {"epochs": 2.0, "learning_rate": 1e-3, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
+DEFAULT_SFT = {"max_steps": 1800, "learning_rate": 5e-4, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
                "lr_scheduler": "cosine", "warmup_ratio": 0.03, "save_steps": 250, "logging_steps": 25,
                "max_length": 1024, "group_by_length": True}
 DEFAULT_RL = {"max_steps": 40, "learning_rate": 2e-5, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,

@@ -81,6 +81,7 @@ def markdown(report: dict[str, Any], models: list[dict]) -> str:
         rate = t.get("tokens_per_second")
         lines.append(f"| {m['label']} | {m['global_step']} | {t['seconds']:.0f} | {'-' if rate is None else f'{rate:.0f}'} | "
                      + " | ".join(values) + " |")
+    lines += [""] + [line for m in models[1:] if (line := constraint_line(m))]
     lines += ["", "Last logged value of each quantity; curves in `training.png`, every step in each stage's "
               "`train.json` (RL: `dual.jsonl` holds the multiplier per step).", "",
               "![results](results.png)", "", "![training](training.png)", ""]
@@ -115,6 +116,24 @@ def stage_gains(results: list[dict], suites: list[str]) -> list[str]:
         lines.append(f"- `{run['label']}` against `{previous['label']}`: overall success {success:+.2f}, "
                      f"progress {progress:+.2f} ({'; '.join(parts)}){verdict}")
     return lines or ["- no training stage"]
+
+
+def constraint_line(model: dict) -> str:
+    """For a CPO stage: the constraint cost early and late in training against its limit d,
+    and where the multiplier went; empty for other stages."""
+    steps = [e for e in model.get("log", []) if isinstance(e.get("cpo/cost"), (int, float))]
+    if not steps:
+        return ""
+    tenth = max(1, len(steps) // 10)
+    early = sum(e["cpo/cost"] for e in steps[:tenth]) / tenth
+    late = sum(e["cpo/cost"] for e in steps[-tenth:]) / tenth
+    multipliers = [e["cpo/multiplier"] for e in steps]
+    limit = steps[-1]["cpo/cost_limit"]
+    trend = "fell" if late < early else "did not fall"
+    where = "within" if late <= limit else "above"
+    return (f"- `{model['label']}` constraint: mean cost C per completion {early:.2f} over the first "
+            f"{tenth} logged steps, {late:.2f} over the last {tenth} ({trend}; {where} the limit d = {limit:g}); "
+            f"multiplier {multipliers[0]:.2f} -> {multipliers[-1]:.2f} (highest {max(multipliers):.2f})")
 
 
 def _delta(run: dict, previous: dict, suite: str) -> str:

@@ -80,7 +80,7 @@ def train_dpo(settings: DPOSettings, sct: Sct | None = None, progress: Progress 
     from trl import DPOConfig, DPOTrainer
 
     sct = sct or Sct()
-    rows = load_rows(settings.data, settings.split, settings.limit)
+    rows = load_rows(settings.data, settings.split, settings.limit, settings.offset)
     for column in ("domain", "problem_pddl"):
         if column not in rows[0]:
             raise SctError(f"DPO mines pairs with the domain rewards: the data needs the column '{column}'")

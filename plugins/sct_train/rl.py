@@ -33,7 +33,7 @@ def train_rl(settings: RLSettings, sct: Sct | None = None, progress: Progress | 
     from trl import GRPOConfig, GRPOTrainer
 
     sct = sct or Sct()
-    rows = load_rows(settings.data, settings.split, settings.limit)
+    rows = load_rows(settings.data, settings.split, settings.limit, settings.offset)
     rewards = DomainRewards(sct, lam=settings.cost_weight)
     Path(settings.output_dir).mkdir(parents=True, exist_ok=True)
     checkpoint = last_checkpoint(settings.output_dir)

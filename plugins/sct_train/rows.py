@@ -12,8 +12,11 @@ from sct_sdk.files import read_jsonl
 REWARD_COLUMNS = ("domain", "problem_pddl", "plan")
 
 
-def load_rows(data: str | Path, split: str = "train", limit: int | None = None) -> list[dict[str, Any]]:
-    """Rows of ``split`` in a dataset folder (``<split>.jsonl`` or ``.parquet``), or of one file."""
+def load_rows(
+    data: str | Path, split: str = "train", limit: int | None = None, offset: int = 0
+) -> list[dict[str, Any]]:
+    """Rows of ``split`` in a dataset folder (``<split>.jsonl`` or ``.parquet``), or of one file:
+    from row ``offset`` on (0-based), at most ``limit`` of them."""
     path = Path(data)
     if path.is_dir():
         for suffix in (".jsonl", ".parquet"):
@@ -31,6 +34,9 @@ def load_rows(data: str | Path, split: str = "train", limit: int | None = None) 
         messages = row.get("messages")
         if not isinstance(messages, list) or len(messages) < 2 or messages[-1].get("role") != "assistant":
             raise SctError(f"{path}: row {number} needs 'messages' ending in an assistant turn")
+    if offset >= len(rows):
+        raise SctError(f"{path}: offset {offset} leaves no rows (there are {len(rows)})")
+    rows = rows[offset:]
     return rows[:limit] if limit else rows
 
 

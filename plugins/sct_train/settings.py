@@ -49,7 +49,9 @@ class TrainSettings:
     ``data``: a folder written by ``sct data build`` (its ``split``), or a ``.jsonl`` /
     ``.parquet`` file of its rows; ``output_dir``: checkpoints, logs and ``final/`` (the
     trained model directory).  ``max_steps`` > 0 overrides ``epochs``.  ``precision="auto"``:
-    bf16 on a GPU that supports it, fp32 on CPU.  ``limit``: use the first N rows only.
+    bf16 on a GPU that supports it, fp32 on CPU.  ``offset``, ``limit``: use the rows from
+    row ``offset`` on (0-based), at most ``limit`` of them (e.g. SFT on the first 6,000 rows,
+    RL on the prompts after them, which SFT never saw).
     """
 
     model: str
@@ -57,6 +59,7 @@ class TrainSettings:
     output_dir: str
     split: str = "train"
     limit: int | None = None
+    offset: int = 0
     epochs: float = 5.0
     max_steps: int = -1
     learning_rate: float = 1e-5
@@ -83,6 +86,8 @@ class TrainSettings:
             raise ConfigError("learning_rate", f"must be > 0, got {self.learning_rate}")
         if self.limit is not None and self.limit < 1:
             raise ConfigError("limit", f"must be at least 1, got {self.limit}")
+        if self.offset < 0:
+            raise ConfigError("offset", f"must be >= 0, got {self.offset}")
         if not 0 <= self.warmup_ratio < 1:
             raise ConfigError("warmup_ratio", f"{self.warmup_ratio} is not in [0, 1)")
 
@@ -93,7 +98,8 @@ class SFTSettings(TrainSettings):
 
     ``max_length``: truncate longer examples (``None``: keep every token).
     ``group_by_length``: batches of examples of similar length (less padding, the same
-    examples per epoch) instead of uniformly shuffled ones.
+    examples per epoch), in random order, instead of uniformly shuffled examples
+    (``sct_train.sft.LengthGroupedBatches``).
     """
 
     max_length: int | None = None

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any
+import random
+from typing import Any, Iterator
 
 from .rows import load_rows, rows_prompt_style, sft_dataset
 from .runtime import (
@@ -26,14 +27,55 @@ def train_sft(settings: SFTSettings, progress: Progress | None = None) -> dict[s
                        {"rows": len(rows), "prompt_style": rows_prompt_style(rows, settings.model)})
 
 
+class LengthGroupedBatches:
+    """A sampler of examples in batches of similar length, the batches in random order.
+
+    Each epoch the examples are shuffled, cut into chunks of ``chunk`` batches, sorted by length
+    within a chunk and cut into batches; then the batches are shuffled.  (transformers'
+    ``LengthGroupedSampler`` leaves each chunk's batches in descending length order, so training
+    sweeps from long to short problems every 50 steps; on plan data that costs a quarter of the
+    held-out success, docs/benchmarks.md.)  The order depends only on ``seed`` and the epoch,
+    so a resumed run sees the batches it would have seen.
+    """
+
+    def __init__(self, lengths: list[int], batch_size: int, seed: int, chunk: int = 50):
+        self.lengths, self.batch_size, self.seed, self.chunk = lengths, batch_size, seed, chunk
+        self.epoch = 0
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = epoch
+
+    def __len__(self) -> int:
+        return len(self.lengths)
+
+    def __iter__(self) -> Iterator[int]:
+        rng = random.Random(f"{self.seed}:{self.epoch}")
+        order = rng.sample(range(len(self.lengths)), len(self.lengths))
+        span = self.batch_size * self.chunk
+        batches = []
+        for start in range(0, len(order), span):
+            part = sorted(order[start:start + span], key=self.lengths.__getitem__)
+            batches += [part[i:i + self.batch_size] for i in range(0, len(part), self.batch_size)]
+        rng.shuffle(batches)
+        return iter([i for batch in batches for i in batch])
+
+
 def sft_trainer(settings: SFTSettings, progress: Progress | None = None) -> tuple[Any, list[dict[str, Any]]]:
     """trl's ``SFTTrainer`` for ``settings`` (prompt/completion rows: loss on the completion) and the rows."""
     from trl import SFTConfig, SFTTrainer
 
-    rows = load_rows(settings.data, settings.split, settings.limit)
-    args = SFTConfig(**common_args(settings), max_length=settings.max_length, completion_only_loss=True,
-                     train_sampling_strategy="group_by_length" if settings.group_by_length else "random")
-    trainer = SFTTrainer(model=settings.model, args=args, train_dataset=sft_dataset(rows),
-                         processing_class=load_tokenizer(settings.model), peft_config=peft_config(settings),
-                         callbacks=progress_callbacks(progress))
+    class Trainer(SFTTrainer):
+        def _get_train_sampler(self, train_dataset=None):
+            if not settings.group_by_length:
+                return super()._get_train_sampler(train_dataset)
+            dataset = train_dataset if train_dataset is not None else self.train_dataset
+            return LengthGroupedBatches([len(ids) for ids in dataset["input_ids"]],
+                                        self.args.train_batch_size * self.args.gradient_accumulation_steps,
+                                        settings.seed)
+
+    rows = load_rows(settings.data, settings.split, settings.limit, settings.offset)
+    args = SFTConfig(**common_args(settings), max_length=settings.max_length, completion_only_loss=True)
+    trainer = Trainer(model=settings.model, args=args, train_dataset=sft_dataset(rows),
+                      processing_class=load_tokenizer(settings.model), peft_config=peft_config(settings),
+                      callbacks=progress_callbacks(progress))
     return trainer, rows
