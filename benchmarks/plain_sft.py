@@ -1,9 +1,10 @@
 """The peer of sct's SFT: a plain PyTorch loop on a `sct run` folder's data, with held-out success
 measured every few steps — how batch size, learning rate and steps move a model built from scratch.
 
-The model is a fresh Llama of the given size on the run's tokenizer (``RUN/models/base``); batches
-are length-grouped and padded, the loss is on the assistant turn only, AdamW with linear warmup
-and cosine decay, gradients clipped at 1.0.  Every ``--eval-every`` steps the model answers
+The model is a fresh Llama of the given size on the run's tokenizer (``RUN/models/base``);
+batches are length-grouped in random order (sct's ``LengthGroupedBatches``) and padded, the
+loss is on the assistant turn only, AdamW with linear warmup and cosine decay, gradients
+clipped at 1.0.  Every ``--eval-every`` steps the model answers
 ``--eval-n`` held-out prompts greedily (batched) and each plan is validated by sct.
 
     .venv/bin/python benchmarks/plain_sft.py RUN [--batch 8] [--lr 5e-4] [--steps 1800] [--eval-every 600] [--threads 1]
@@ -12,8 +13,8 @@ and cosine decay, gradients clipped at 1.0.  Every ``--eval-every`` steps the mo
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
-import random
 import time
 from pathlib import Path
 
@@ -27,16 +28,15 @@ def encode(tokenizer, row: dict) -> tuple[list[int], int]:
     return tokenizer(full, add_special_tokens=False)["input_ids"], len(tokenizer(prompt, add_special_tokens=False)["input_ids"])
 
 
-def batches(lengths: list[int], size: int, rng: random.Random):
-    """Endless shuffled batches of similar length (sorted within chunks of 50 batches)."""
-    while True:
-        order = rng.sample(range(len(lengths)), len(lengths))
-        out = []
-        for start in range(0, len(order), size * 50):
-            chunk = sorted(order[start:start + size * 50], key=lengths.__getitem__)
-            out += [chunk[i:i + size] for i in range(0, len(chunk), size)]
-        rng.shuffle(out)
-        yield from out
+def batches(lengths: list[int], size: int):
+    """Endless batches of similar length in random order: sct's ``LengthGroupedBatches``, epoch by epoch."""
+    from sct_train.sft import LengthGroupedBatches
+
+    sampler = LengthGroupedBatches(lengths, size, seed=0)
+    for epoch in itertools.count():
+        sampler.set_epoch(epoch)
+        order = list(sampler)
+        yield from (order[i:i + size] for i in range(0, len(order), size))
 
 
 def success_rate(sct, model, tokenizer, rows: list[dict], max_tokens: int) -> float:
@@ -104,7 +104,7 @@ def main() -> None:
     optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, betas=(0.9, args.beta2), weight_decay=0.0)
     console.print(f"{vars(args)}; {sum(p.numel() for p in model.parameters()):,} parameters, {len(train)} rows")
     sct = Sct()
-    stream = batches([len(ids) for ids, _ in train], args.batch, random.Random(0))
+    stream = batches([len(ids) for ids, _ in train], args.batch)
     started, window = time.perf_counter(), []
     for step in range(1, args.steps + 1):
         batch = [train[i] for i in next(stream)]

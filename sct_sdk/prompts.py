@@ -20,6 +20,7 @@ from string import Template
 from typing import Callable
 
 from .errors import SctError
+from .files import write_json_atomic
 from .listformat import FINAL_PATTERN, REASON_PATTERN, format_condition, format_plan, format_state, paper_names
 from .model import Domain, Plan, Task
 
@@ -241,8 +242,7 @@ def task_messages(task: Task, style: str = DEFAULT_PROMPT_STYLE, general_request
 def record_prompt_style(model_dir: str | Path, style: str) -> None:
     """Write into ``model_dir`` the prompt style the model is trained with."""
     prompt_style(style)
-    path = Path(model_dir) / MODEL_PROMPT_FILE
-    path.write_text(json.dumps({"prompt_style": style}, indent=2) + "\n", encoding="utf-8")
+    write_json_atomic(Path(model_dir) / MODEL_PROMPT_FILE, {"prompt_style": style})
 
 
 def recorded_prompt_style(model_dir: str | Path) -> str | None:
@@ -253,6 +253,11 @@ def recorded_prompt_style(model_dir: str | Path) -> str | None:
     try:
         style = json.loads(path.read_text(encoding="utf-8")).get("prompt_style")
     except (ValueError, AttributeError):
-        raise SctError(f"{path}: not a prompt-style record (expected {{\"prompt_style\": NAME}})") from None
-    prompt_style(style)
+        style = None
+    if not isinstance(style, str):
+        raise SctError(f"{path}: not a prompt-style record (expected {{\"prompt_style\": NAME}})")
+    try:
+        prompt_style(style)
+    except SctError as exc:
+        raise SctError(f"{path}: {exc}") from None
     return style

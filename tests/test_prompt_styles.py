@@ -69,12 +69,16 @@ def test_a_model_directory_records_its_style(tmp_path):
     record_prompt_style(tmp_path, "compact")
     assert json.loads((tmp_path / MODEL_PROMPT_FILE).read_text()) == {"prompt_style": "compact"}
     assert recorded_prompt_style(tmp_path) == "compact"
-    (tmp_path / MODEL_PROMPT_FILE).write_text('{"prompt_style": "haiku"}')
-    with pytest.raises(SctError, match="unknown prompt style 'haiku'"):
+    record = tmp_path / MODEL_PROMPT_FILE
+    record.write_text('{"prompt_style": "haiku"}')
+    with pytest.raises(SctError) as raised:
         recorded_prompt_style(tmp_path)
-    (tmp_path / MODEL_PROMPT_FILE).write_text("[1, 2]")
-    with pytest.raises(SctError, match="not a prompt-style record"):
-        recorded_prompt_style(tmp_path)
+    assert str(raised.value) == f"{record}: unknown prompt style 'haiku' (styles: paper, compact)"
+    for text in ("[1, 2]", '{"style": "compact"}', "not json"):
+        record.write_text(text)
+        with pytest.raises(SctError) as raised:
+            recorded_prompt_style(tmp_path)
+        assert str(raised.value) == f'{record}: not a prompt-style record (expected {{"prompt_style": NAME}})'
 
 
 @pytest.fixture(scope="module")

@@ -55,7 +55,8 @@ class DataConfig:
     one, where ``suite`` and ``lengths`` do not apply), lengths in ``[min_length, max_length]``
     shared by ``buckets`` (``lengths="buckets"``) or as the families draw them (``"natural"``);
     ``"paper"``: the paper's Blocksworld mix (Hard, Reorder, Align; 5,805 training problems,
-    scaled to ``n``), whose held-out share is the paper's.  ``n`` counts training problems; ``held_out`` is the held-out share of all.
+    scaled to ``n``), whose held-out share is the paper's.  ``n`` counts training problems;
+    ``held_out`` is the held-out share of all.
     ``suboptimal``: share of targets that are the planner's plans instead of certified optimal
     ones; ``repeats``: training problems may repeat one another (never a held-out one).
     """

@@ -95,8 +95,9 @@ class Pipeline:
         from sct_train.runtime import quiet_libraries
 
         quiet_libraries()
-        domain, data, base = self.prepare()
-        models = [base]
+        domain = self._stage("domain", self._domain)
+        data = self._stage("data", lambda: self._data(domain))
+        models = [self._stage("base", lambda: self._base(data))]
         for index, stage in enumerate(self.recipe.stages, 1):
             previous = models[-1]
             name = f"{index}-{stage.label}"
@@ -106,13 +107,6 @@ class Pipeline:
 
         self.status("report", "writing the report")
         return write_report(self.out, self.config, self.recipe, domain, data, models, evaluation)
-
-    def prepare(self) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
-        """Run (or resume) the stages before training: the domain, the data and the base model."""
-        domain = self._stage("domain", self._domain)
-        data = self._stage("data", lambda: self._data(domain))
-        base = self._stage("base", lambda: self._base(data))
-        return domain, data, base
 
     def _stage(self, name: str, work: Callable[[], dict[str, Any]]) -> dict[str, Any]:
         if name in self.stages:

@@ -17,7 +17,7 @@ from sct_sdk import Sct
 from sct_sdk.errors import SctError
 from sct_sdk.resultlog import ResultLog
 
-from .rows import answer_text, load_rows, prompt_messages, rows_prompt_style
+from .rows import answer_text, prompt_messages, rows_prompt_style, settings_rows
 from .runtime import (
     Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
 )
@@ -80,7 +80,7 @@ def train_dpo(settings: DPOSettings, sct: Sct | None = None, progress: Progress 
     from trl import DPOConfig, DPOTrainer
 
     sct = sct or Sct()
-    rows = load_rows(settings.data, settings.split, settings.limit, settings.offset)
+    rows = settings_rows(settings)
     for column in ("domain", "problem_pddl"):
         if column not in rows[0]:
             raise SctError(f"DPO mines pairs with the domain rewards: the data needs the column '{column}'")

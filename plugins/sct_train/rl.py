@@ -8,7 +8,7 @@ from typing import Any
 from sct_sdk import Sct
 
 from .dual import DualAscent
-from .rows import load_rows, rl_dataset, rows_prompt_style
+from .rows import rl_dataset, rows_prompt_style, settings_rows
 from .runtime import (
     Progress, common_args, finished, last_checkpoint, load_tokenizer, peft_config, progress_callbacks,
     run_trainer,
@@ -33,7 +33,7 @@ def train_rl(settings: RLSettings, sct: Sct | None = None, progress: Progress | 
     from trl import GRPOConfig, GRPOTrainer
 
     sct = sct or Sct()
-    rows = load_rows(settings.data, settings.split, settings.limit, settings.offset)
+    rows = settings_rows(settings)
     rewards = DomainRewards(sct, lam=settings.cost_weight)
     Path(settings.output_dir).mkdir(parents=True, exist_ok=True)
     checkpoint = last_checkpoint(settings.output_dir)

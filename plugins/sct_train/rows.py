@@ -40,6 +40,11 @@ def load_rows(
     return rows[:limit] if limit else rows
 
 
+def settings_rows(settings: Any) -> list[dict[str, Any]]:
+    """The rows a trainer's settings name (``data``, ``split``, ``offset``, ``limit``)."""
+    return load_rows(settings.data, settings.split, settings.limit, settings.offset)
+
+
 def _read_parquet(path: Path) -> list[dict[str, Any]]:
     import pyarrow.parquet as pq
 

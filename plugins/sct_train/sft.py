@@ -5,7 +5,7 @@ from __future__ import annotations
 import random
 from typing import Any, Iterator
 
-from .rows import load_rows, rows_prompt_style, sft_dataset
+from .rows import rows_prompt_style, settings_rows, sft_dataset
 from .runtime import (
     Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
 )
@@ -73,7 +73,7 @@ def sft_trainer(settings: SFTSettings, progress: Progress | None = None) -> tupl
                                         self.args.train_batch_size * self.args.gradient_accumulation_steps,
                                         settings.seed)
 
-    rows = load_rows(settings.data, settings.split, settings.limit, settings.offset)
+    rows = settings_rows(settings)
     args = SFTConfig(**common_args(settings), max_length=settings.max_length, completion_only_loss=True)
     trainer = Trainer(model=settings.model, args=args, train_dataset=sft_dataset(rows),
                       processing_class=load_tokenizer(settings.model), peft_config=peft_config(settings),
