@@ -74,6 +74,10 @@ def test_length_grouped_batches_are_similar_in_length_and_come_in_random_order()
     assert list(LengthGroupedBatches(lengths, 4, seed=0, chunk=10)) == order  # a resumed run sees the same
     sampler.set_epoch(1)
     assert list(sampler) != order and sorted(sampler) == list(range(len(lengths)))
+    uneven = list(LengthGroupedBatches(lengths[:570], batch_size=4, seed=0, chunk=10))  # one batch of 2
+    cut = [uneven[i:i + 4] for i in range(0, 570, 4)]
+    assert all(max(lengths[i] for i in b) - min(lengths[i] for i in b) <= max(spreads) for b in cut)
+    assert len(cut[-1]) == 2
 
 
 def test_offset_and_limit_pick_a_window_of_rows(plan_data):

@@ -57,7 +57,8 @@ class LengthGroupedBatches:
             part = sorted(order[start:start + span], key=self.lengths.__getitem__)
             batches += [part[i:i + self.batch_size] for i in range(0, len(part), self.batch_size)]
         rng.shuffle(batches)
-        return iter([i for batch in batches for i in batch])
+        batches.sort(key=lambda batch: len(batch) < self.batch_size)  # a short batch last: the loader
+        return iter([i for batch in batches for i in batch])  # cuts this order every batch_size indices
 
 
 def sft_trainer(settings: SFTSettings, progress: Progress | None = None) -> tuple[Any, list[dict[str, Any]]]:
