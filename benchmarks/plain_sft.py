@@ -7,7 +7,11 @@ loss is on the assistant turn only, AdamW with linear warmup and cosine decay, g
 clipped at 1.0.  Every ``--eval-every`` steps the model answers
 ``--eval-n`` held-out prompts greedily (batched) and each plan is validated by sct.
 
-    .venv/bin/python benchmarks/plain_sft.py RUN [--batch 8] [--lr 5e-4] [--steps 1800] [--eval-every 600] [--threads 1]
+    .venv/bin/python benchmarks/plain_sft.py RUN [--batch 8] [--lr 5e-4] [--steps 2200] [--eval-every 600] [--threads 1]
+
+The levers: ``--tokenizer DIR`` (another tokenizer for the same rows), ``--hidden``,
+``--layers``, ``--heads``, ``--curriculum`` (the first epoch from short to long optimal plans),
+``--prompt-loss`` (the loss on the prompt's tokens too), ``--weight-decay``, ``--beta2``.
 """
 
 from __future__ import annotations
@@ -37,6 +41,21 @@ def batches(lengths: list[int], size: int):
         sampler.set_epoch(epoch)
         order = list(sampler)
         yield from (order[i:i + size] for i in range(0, len(order), size))
+
+
+def curriculum(rows: list[dict], lengths: list[int], size: int):
+    """The first epoch in batches of rising optimal plan length (shuffled within windows of 20
+    batches), then ``batches``."""
+    import random
+
+    rng = random.Random(0)
+    order = sorted(range(len(rows)), key=lambda i: (rows[i]["optimal_length"], rng.random()))
+    first = [order[i:i + size] for i in range(0, len(order), size)]
+    for start in range(0, len(first), 20):
+        window = first[start:start + 20]
+        rng.shuffle(window)
+        yield from window
+    yield from batches(lengths, size)
 
 
 def success_rate(sct, model, tokenizer, rows: list[dict], max_tokens: int) -> float:
@@ -71,13 +90,18 @@ def main() -> None:
     parser.add_argument("run", help="a `sct run` output folder (its data/ and models/base)")
     parser.add_argument("--batch", type=int, default=8)
     parser.add_argument("--lr", type=float, default=5e-4)
-    parser.add_argument("--steps", type=int, default=1800)
+    parser.add_argument("--steps", type=int, default=2200)
     parser.add_argument("--warmup", type=int, default=50)
     parser.add_argument("--hidden", type=int, default=192)
     parser.add_argument("--layers", type=int, default=4)
     parser.add_argument("--eval-every", type=int, default=600)
     parser.add_argument("--eval-n", type=int, default=100)
     parser.add_argument("--max-tokens", type=int, default=130)
+    parser.add_argument("--heads", type=int, default=4)
+    parser.add_argument("--tokenizer", help="a tokenizer directory to use instead of RUN/models/base's")
+    parser.add_argument("--curriculum", action="store_true", help="the first epoch from short to long plans")
+    parser.add_argument("--prompt-loss", action="store_true", help="the loss on the prompt's tokens too")
+    parser.add_argument("--weight-decay", type=float, default=0.0)
     parser.add_argument("--beta2", type=float, default=0.999, help="AdamW's second-moment decay")
     parser.add_argument("--threads", type=int, default=None,
                         help="torch threads (1: two runs side by side on 2 cores without oversubscription)")
@@ -93,18 +117,20 @@ def main() -> None:
     if args.threads:
         torch.set_num_threads(args.threads)
     run = Path(args.run)
-    tokenizer = AutoTokenizer.from_pretrained(run / "models" / "base")
-    train = [encode(tokenizer, row) for row in load_rows(run / "data", "train")]
+    tokenizer = AutoTokenizer.from_pretrained(args.tokenizer or run / "models" / "base")
+    rows = load_rows(run / "data", "train")
+    train = [encode(tokenizer, row) for row in rows]
     held = load_rows(run / "data", "held_out")[: args.eval_n]
     config = LlamaConfig(vocab_size=len(tokenizer), hidden_size=args.hidden, intermediate_size=4 * args.hidden,
-                         num_hidden_layers=args.layers, num_attention_heads=4, num_key_value_heads=4,
+                         num_hidden_layers=args.layers, num_attention_heads=args.heads, num_key_value_heads=args.heads,
                          max_position_embeddings=1024, tie_word_embeddings=True, pad_token_id=tokenizer.pad_token_id,
                          bos_token_id=tokenizer.bos_token_id, eos_token_id=tokenizer.eos_token_id)
     model = LlamaForCausalLM(config)
-    optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, betas=(0.9, args.beta2), weight_decay=0.0)
+    optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, betas=(0.9, args.beta2), weight_decay=args.weight_decay)
     console.print(f"{vars(args)}; {sum(p.numel() for p in model.parameters()):,} parameters, {len(train)} rows")
     sct = Sct()
-    stream = batches([len(ids) for ids, _ in train], args.batch)
+    lengths = [len(ids) for ids, _ in train]
+    stream = curriculum(rows, lengths, args.batch) if args.curriculum else batches(lengths, args.batch)
     started, window = time.perf_counter(), []
     for step in range(1, args.steps + 1):
         batch = [train[i] for i in next(stream)]
@@ -115,7 +141,8 @@ def main() -> None:
         for row, (tokens, prompt) in enumerate(batch):
             ids[row, :len(tokens)] = torch.tensor(tokens)
             mask[row, :len(tokens)] = 1
-            labels[row, prompt:len(tokens)] = torch.tensor(tokens[prompt:])
+            first = 0 if args.prompt_loss else prompt
+            labels[row, first:len(tokens)] = torch.tensor(tokens[first:])
         warm = step / args.warmup
         decay = 0.5 * (1 + math.cos(math.pi * (step - args.warmup) / max(1, args.steps - args.warmup)))
         for group in optimizer.param_groups:

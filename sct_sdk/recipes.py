@@ -37,6 +37,12 @@ class Stage:
     def label(self) -> str:
         return f"rl-{self.objective}" if self.kind == "rl" else self.kind
 
+    @classmethod
+    def of(cls, label: str) -> "Stage":
+        """The stage a label names: ``"sft"``, ``"dpo"``, ``"rl-cpo"`` (``label``'s inverse)."""
+        kind, _, objective = label.partition("-")
+        return cls(kind, objective or None)
+
 
 @dataclass(frozen=True)
 class Recipe:

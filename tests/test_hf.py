@@ -47,11 +47,19 @@ def test_builder_writes_a_loadable_model_directory(model_dir):
     assert (loaded.config.hidden_size, loaded.config.num_hidden_layers) == (32, 2)
 
 
-def test_word_tokenizer_has_one_token_per_word_and_argument():
+def test_word_tokenizer_has_one_token_per_atom_head_and_argument():
     tokenizer = train_tokenizer(CORPUS, "word")
     pieces = tokenizer.convert_ids_to_tokens(tokenizer("<FINAL>[[unstack, a, b], [put-down, a]]</FINAL>")["input_ids"])
-    assert pieces == ["<", "FINAL", ">[[", "unstack", ", a", ", b", "], [", "put-down", ", a", "]]</", "FINAL", ">"]
-    assert tokenizer.convert_ids_to_tokens(tokenizer("put-down zebra")["input_ids"]) == ["put-down", "<unk>"]
+    assert pieces == ["<", "FINAL", ">[[unstack", ", a", ", b", "], [put-down", ", a", "]]</", "FINAL", ">"]
+    assert tokenizer.convert_ids_to_tokens(tokenizer("pick-up zebra")["input_ids"]) == ["pick-up", "<unk>"]
+
+
+def test_word_tokenizer_knows_a_name_after_every_opener_it_saw():
+    """``put-down`` only ever follows ``"], ["`` in the corpus, ``unstack`` only ``">[["`` or a space."""
+    tokenizer = train_tokenizer(CORPUS, "word")
+    pieces = tokenizer.convert_ids_to_tokens(tokenizer("<FINAL>[[put-down, a], [unstack, a, b]]</FINAL>")["input_ids"])
+    assert pieces == ["<", "FINAL", ">[[put-down", ", a", "], [unstack", ", a", ", b", "]]</", "FINAL", ">"]
+    assert tokenizer.convert_ids_to_tokens(tokenizer("unstack a, put-down")["input_ids"]) == ["unstack", " a", ", put-down"]
 
 
 @pytest.mark.parametrize("text", [

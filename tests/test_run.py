@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -58,7 +59,7 @@ def test_run_writes_the_report(toy_run):
     for stage in ("base", "1-sft/final", "2-rl-cpo/final"):
         assert json.loads((out / "models" / stage / "sct_prompt.json").read_text()) == {"prompt_style": "compact"}
     markdown = (out / "report.md").read_text()
-    assert "| model | blocksworld | bw-classic | overall | tokens |" in markdown
+    assert "| model | blocksworld | bw-classic | overall | tokens | tokens / solved |" in markdown
     assert "prompt style `compact`" in markdown and "## What each stage added" in markdown
     assert "- `base+sft` against `base`: overall success" in markdown
     assert "| base+sft+rl-cpo |" in markdown and "the recipe's is `symbolic`" in markdown
@@ -126,6 +127,66 @@ def test_a_run_killed_during_training_resumes_there(tmp_path):
     sft = json.loads((out / "models" / "1-sft" / "train.json").read_text())
     assert sft["resumed_from"] == "checkpoint-2" and sft["global_step"] == 4
     assert "data: done before (resumed)" in result.stderr and "train:1-sft: done\n" in result.stderr
+
+
+ARMS = [{"label": "plan", "recipe": "SCT_SFT", "cot": "none"},
+        {"label": "plan+cpo", "recipe": "SCT", "cot": "none"},
+        {"label": "symbols", "recipe": "SCT_SFT", "cot": "symbol-only"},
+        {"label": "plan+dpo", "stages": ["sft", "dpo"], "cot": "none"}]
+
+
+def test_arms_train_side_by_side_on_the_same_problems_and_share_stages(tmp_path):
+    from sct_sdk import Sct
+    from sct_run.pipeline import Pipeline
+    from sct_train.rows import load_rows
+
+    overrides = merge(parse_overrides((*TOY, "dpo.limit=3", "dpo.max_steps=1", "dpo.sampling.max_new_tokens=24",
+                                       "eval.base=false")), {"arms": ARMS})
+    stages = []
+    report = Pipeline(Sct(), load_run_config(None, overrides), tmp_path / "out",
+                      status=lambda stage, message: stages.append((stage, message))).run()
+    assert [(a["label"], a["model"]) for a in report["arms"]] == [
+        ("plan", "none: base+sft"), ("plan+cpo", "none: base+sft+rl-cpo"), ("symbols", "symbol-only: base+sft"),
+        ("plan+dpo", "none: base+sft+dpo")]
+    assert [m["label"] for m in report["models"]] == ["base", "none: base+sft", "none: base+sft+rl-cpo",
+                                                      "symbol-only: base+sft", "none: base+sft+dpo"]
+    assert [r["label"] for r in report["results"]] == [m["label"] for m in report["models"]][1:]
+    assert [name for name, message in stages if message == "running"] == [
+        "domain", "data:none", "data:symbol-only", "base", "train:none/sft", "train:none/sft+rl-cpo",
+        "train:symbol-only/sft", "train:none/sft+dpo", "eval"]  # one SFT on plans for three arms
+    out = tmp_path / "out"
+    plans, symbols = (load_rows(out / "data" / cot, "held_out") for cot in ("none", "symbol-only"))
+    assert [r["problem_pddl"] for r in plans] == [r["problem_pddl"] for r in symbols]
+    assert symbols[0]["messages"][-1]["content"].startswith("Static: ") and "State 0: " in symbols[0]["messages"][-1]["content"]
+    assert plans[0]["messages"][-1]["content"].startswith("<FINAL>")
+    for folder in ("none/sft", "none/sft+rl-cpo", "symbol-only/sft", "none/sft+dpo"):
+        assert (out / "models" / folder / "final" / "config.json").is_file()
+    markdown = (out / "report.md").read_text()
+    assert "## Arms" in markdown and "- 4 arms (below); evaluated with `direct`" in markdown
+    assert "| arm | recipe | CoT | stages | blocksworld | bw-classic | overall | tokens / solved |" in markdown
+    assert "| plan+dpo | SCT | `none` | sft -> dpo | " in markdown
+    assert "| symbols | SCT_SFT | `symbol-only` | sft | " in markdown
+    assert "- `none: base+sft+dpo` against `none: base+sft`: overall success" in markdown
+    assert "- `none: base+sft`: overall success" in markdown and "`base` was not evaluated" in markdown
+
+
+@pytest.mark.parametrize("arms, field, message", [
+    ([{"label": "a", "stages": ["sft", "ppo"]}], "arms[0].stages", "unknown stage kind 'ppo' (allowed: sft, rl, dpo)"),
+    ([{"label": "a", "stages": ["rl-adam"]}], "arms[0].stages", "an rl stage needs an objective out of cpo, lccs, success"),
+    ([{"label": "a"}, {"label": "a", "cot": "compact"}], "arms", "arm labels repeat: a, a"),
+    ([{"label": "a", "cot": "verse"}], "arms[0].cot", "'verse' is not allowed (allowed: symbolic, symbol-only"),
+    ([{"label": "a", "recipe": "SCT_PPO"}], None, "unknown recipe 'SCT_PPO'"),
+])
+def test_arm_errors_name_the_field(tmp_path, arms, field, message):
+    from sct_sdk import Sct
+    from sct_run.pipeline import Pipeline
+
+    with pytest.raises(SctError) as info:
+        Pipeline(Sct(), load_run_config(None, {"arms": arms}), tmp_path / "out")
+    assert message in str(info.value)
+    if field:
+        assert str(info.value).startswith(f"config field '{field}'")
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("overrides, message", [
@@ -197,6 +258,10 @@ def test_configs_folder_holds_the_embedded_default_and_loadable_paper_configs():
     assert (sft.epochs, sft.learning_rate, sft.per_device_batch_size, sft.gradient_accumulation_steps) == (5, 1e-5, 2, 2)
     rl = paper.trainer("rl", "m", "d", "o")
     assert (rl.learning_rate, rl.beta, rl.cost_limit, rl.sampling.temperature) == (1e-6, 0.1, 0.25, 0.6)
+    claims = load_run_config(str(CONFIGS / "run-claims.toml"))
+    assert [(a.label, a.cot) for a in claims.arms] == [("plan-only", "none"), ("symbol-only", "symbol-only"),
+                                                       ("cot", "compact"), ("cot+cpo", "compact"), ("cot+dpo", "compact")]
+    assert claims.data == replace(load_run_config(None).data, cot=None)  # the default's problems, each arm's CoT
     from sct_sdk.configs import load_config
     from sct_train.settings import DPOSettings, RLSettings, SFTSettings
 
@@ -272,12 +337,12 @@ def test_distillation_recipes_choose_who_writes_the_cot(tmp_path):
     sct = Sct()
     teacher = Pipeline(sct, load_run_config(None, {"recipe": "30B-Distill", "teacher": "ollama/qwen3:30b",
                                                    "data": {"cot": "llm"}}), tmp_path / "a")
-    assert (teacher.cot, teacher.cot_author) == ("llm", "ollama/qwen3:30b")
+    assert (teacher.arms[0].cot, teacher.cot_author(teacher.arms[0])) == ("llm", "ollama/qwen3:30b")
     itself = Pipeline(sct, load_run_config(None, {"recipe": "Self-Distill", "base_model": {"path": "/models/qwen3-4b"},
                                                   "data": {"cot": "llm"}}), tmp_path / "b")
-    assert (itself.cot, itself.cot_author) == ("llm", "/models/qwen3-4b")
+    assert (itself.arms[0].cot, itself.cot_author(itself.arms[0])) == ("llm", "/models/qwen3-4b")
     plain = Pipeline(sct, load_run_config(None), tmp_path / "c")
-    assert (plain.cot, plain.cot_author) == ("none", None)
+    assert (plain.arms[0].cot, plain.cot_author(plain.arms[0])) == ("none", None)
     with pytest.raises(ConfigError, match="data.cot = 'llm' needs a model to write the CoT: set teacher"):
         Pipeline(sct, load_run_config(None, {"data": {"cot": "llm"}}), tmp_path / "d")
 
@@ -289,7 +354,7 @@ def test_the_paper_mix_as_training_data(tmp_path):
 
     sct = Sct()
     pipeline = Pipeline(sct, load_run_config(None, {"data": {"mix": "paper", "n": 30, "workers": 1}}), tmp_path)
-    data = pipeline._data(pipeline._domain())
+    data = pipeline._data(pipeline._domain(), "none", single=True)
     assert (data["train"], data["cot"]) == (30, "none")
     # 30 = 16 hard + 10 reorder + 4 align (largest remainder); held out at each entry's own ratio
     assert data["held_out"] == round(16 * 340 / 3048) + round(10 * 227 / 2038) + round(4 * 80 / 719) == 3

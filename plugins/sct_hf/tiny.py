@@ -33,13 +33,16 @@ CHAT_TEMPLATE = (
     "{% if add_generation_prompt %}{{ '<|assistant|>\\n' }}{% endif %}"
 )
 
-#: word-level pieces: a word (letters, digits, ``_``, ``-``) with the ``", "`` or ``" "`` before it;
-#: a run of other non-space characters, with its leading ``", "`` or ``" "``, that may go on over
-#: single spaces (``"], ["`` is one piece); or a run of whitespace.  The list format then takes one
-#: piece per argument (``[on, 3, 1]``: ``[``, ``on``, ``, 3``, ``, 1``, ``]``) and one between atoms
-#: (``], [``).  Every character of a text is in exactly one piece, so decoding (concatenation)
-#: gives the text back exactly.
-WORD_PATTERN = r"(?:,? )?[\w\-]+|(?:,? )?[^\w\s]+(?: [^\w\s]+)*|\s+"
+#: word-level pieces: a name (starting with a letter or ``_``) with the run of punctuation ending
+#: in ``[`` that opens it (``"], [above"``, ``": [[on"``: the list format's atom or action
+#: opener and its predicate are one piece); a word (letters, digits, ``_``, ``-``) with the
+#: ``", "`` or ``" "`` before it; a run of other non-space characters, with its leading ``", "``
+#: or ``" "``, that may go on over single spaces (``"]]"``, ``"]]</"``); or a run of whitespace.
+#: The list format then takes one piece per atom head and one per argument (``[on, 3, 1]``:
+#: ``[on``, ``, 3``, ``, 1``, ``]``).  Every character of a text is in exactly one piece, so
+#: decoding (concatenation) gives the text back exactly.
+WORD_PATTERN = (r"(?:,? )?(?:[^\w\s]+ )*[^\w\s]*\[[A-Za-z_][\w\-]*|(?:,? )?[\w\-]+"
+                r"|(?:,? )?[^\w\s]+(?: [^\w\s]+)*|\s+")
 #: words every word-level vocabulary holds whatever its corpus: the integers of the paper's list
 #: format (object names) up to this bound, with and without their leading space
 RESERVED_INTEGERS = 100
@@ -65,6 +68,7 @@ def train_tokenizer(
         tokenizer.decoder = decoders.Fuse()  # the pieces hold their spaces: concatenate them
         trainer = trainers.WordLevelTrainer(vocab_size=vocab_size, special_tokens=list(SPECIAL_TOKENS))
         texts.append("".join(f"{i} {i}, {i},{i}\n" for i in range(RESERVED_INTEGERS)))
+        texts.append(_opener_pieces(texts))
     elif kind == "bpe":
         tokenizer = Tokenizer(models.BPE(unk_token=None))
         tokenizer.pre_tokenizer = pre_tokenizers.ByteLevel(add_prefix_space=False)
@@ -83,6 +87,23 @@ def train_tokenizer(
     )
     wrapped.chat_template = CHAT_TEMPLATE
     return wrapped
+
+
+def _opener_pieces(texts: list[str]) -> str:
+    """Every opener seen in ``texts`` joined to every name seen after an opener, and each such name
+    alone (bare, after a space, after ``", "``), so that a predicate met where it never stood in
+    training (``": [[top"`` where only ``"], [top"`` was seen, or ``"unstack"`` in prose) is
+    still a known piece."""
+    import re
+
+    fused = re.compile(r"((?:,? )?(?:[^\w\s]+ )*[^\w\s]*\[)([A-Za-z_][\w\-]*)")
+    openers, names = set(), set()
+    for text in texts:
+        for opener, name in fused.findall(text):
+            openers.add(opener)
+            names.add(name)
+    fused_pieces = "".join(f"{opener}{name}\n" for opener in sorted(openers) for name in sorted(names))
+    return fused_pieces + "".join(f"{name} {name}, {name}\n" for name in sorted(names))
 
 
 def build_tiny_model(

@@ -139,18 +139,42 @@ class EvalConfig:
 
 #: the embedded default's trainer settings (CPU scale); a config file's trainer tables start
 #: from the paper's settings (the dataclass defaults) instead
-DEFAULT_SFT = {"max_steps": 1800, "learning_rate": 5e-4, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
+DEFAULT_SFT = {"max_steps": 2200, "learning_rate": 5e-4, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
                "lr_scheduler": "cosine", "warmup_ratio": 0.03, "save_steps": 250, "logging_steps": 25,
                "max_length": 1024, "group_by_length": True}
-DEFAULT_RL = {"max_steps": 40, "learning_rate": 2e-5, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
+DEFAULT_RL = {"max_steps": 40, "learning_rate": 1e-5, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
               "num_generations": 8, "save_steps": 10, "sampling": {"max_new_tokens": 192}}
 DEFAULT_DPO = {"epochs": 1.0, "learning_rate": 5e-5, "per_device_batch_size": 4, "gradient_accumulation_steps": 1,
                "limit": 200, "save_steps": 25, "sampling": {"max_new_tokens": 192}}
 
 
 @dataclass(frozen=True)
+class ArmConfig:
+    """One arm of a comparison (``[[arms]]``): a model trained from the run's base model.
+
+    ``recipe``: where its stages and CoT come from (``sct recipe list``); ``cot``: the CoT writer
+    of its training data instead of the recipe's (or ``data.cot``'s); ``stages``: its stages
+    instead of the recipe's, by label (``"sft"``, ``"dpo"``, ``"rl-cpo"``, ...).  Every arm
+    trains on the same problems; arms whose CoT and leading stages agree share those models.
+    """
+
+    label: str
+    recipe: str = "SCT"
+    cot: str | None = choice(None, *COT_CHOICES)
+    stages: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if not self.label.strip():
+            raise ConfigError("label", "an arm needs a label")
+
+
+@dataclass(frozen=True)
 class RunConfig:
-    """The main job: ``recipe`` (``sct recipe list``) on ``domain``, and its evaluation."""
+    """The main job: ``recipe`` (``sct recipe list``) on ``domain``, and its evaluation.
+
+    ``arms``: train several models side by side instead of the recipe's one (the paper's
+    ablations from the same data and budget); ``recipe`` then names the run and its method.
+    """
 
     recipe: str = "SCT"
     teacher: str | None = None
@@ -161,8 +185,12 @@ class RunConfig:
     rl: dict[str, Any] = field(default_factory=dict)
     dpo: dict[str, Any] = field(default_factory=dict)
     eval: EvalConfig = EvalConfig()
+    arms: tuple[ArmConfig, ...] = ()
 
     def __post_init__(self) -> None:
+        labels = [arm.label for arm in self.arms]
+        if len(set(labels)) < len(labels):
+            raise ConfigError("arms", f"arm labels repeat: {', '.join(labels)}")
         for kind in SETTINGS:
             self.trainer(kind, "<model>", "<data>", "<out>")  # every field checked before any work
         held = self.data.held_out_count

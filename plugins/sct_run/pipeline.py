@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -20,7 +20,7 @@ from sct_sdk import Sct
 from sct_sdk.configs import to_mapping
 from sct_sdk.errors import ConfigError, SctError
 from sct_sdk.files import write_json_atomic
-from sct_sdk.recipes import Recipe
+from sct_sdk.recipes import Recipe, Stage
 from sct_sdk.resultlog import ResultLog
 
 from .config import RunConfig
@@ -30,6 +30,17 @@ Status = Callable[[str, str], None]
 Progress = Callable[[str, int, int, str], None]
 
 
+@dataclass(frozen=True)
+class Arm:
+    """A model to train: its ``[[arms]]`` label (``None``: the run's recipe alone), the recipe
+    it follows, the CoT writer of its data and its stages."""
+
+    label: str | None
+    recipe: Recipe
+    cot: str
+    stages: tuple[Stage, ...]
+
+
 class Pipeline:
     """One run of ``config`` into ``out``."""
 
@@ -37,6 +48,7 @@ class Pipeline:
                  progress: Progress | None = None):
         self.sct, self.config, self.out = sct, config, Path(out)
         self.recipe: Recipe = sct.recipes.get(config.recipe)
+        self.arms = self._arms()
         self.status = status or (lambda stage, message: None)
         self.progress = progress or (lambda stage, done, total, info: None)
         self._check_config()
@@ -44,28 +56,43 @@ class Pipeline:
         self._claim_folder()
         self.stages = ResultLog(self.out / "stages.jsonl")
 
-    # --- checks -------------------------------------------------------------------------------
+    # --- arms and checks -----------------------------------------------------------------------
+    def _arms(self) -> tuple[Arm, ...]:
+        """The models to train: the recipe's one, or one per ``[[arms]]`` entry."""
+        data_cot = self.config.data.cot
+        if not self.config.arms:
+            return (Arm(None, self.recipe, data_cot or self.recipe.cot or "none", self.recipe.stages),)
+        arms = []
+        for index, cfg in enumerate(self.config.arms):
+            recipe = self.sct.recipes.get(cfg.recipe)
+            try:
+                stages = recipe.stages if cfg.stages is None else tuple(Stage.of(label) for label in cfg.stages)
+            except SctError as exc:
+                raise ConfigError(f"arms[{index}].stages", str(exc)) from None
+            arms.append(Arm(cfg.label, recipe, cfg.cot or data_cot or recipe.cot or "none", stages))
+        return tuple(arms)
+
     def _check_config(self) -> None:
-        recipe, config = self.recipe, self.config
-        if recipe.cot_author == "teacher" and not config.teacher:
-            raise ConfigError("teacher", f"recipe '{recipe.name}' distils CoT from a teacher: set teacher = MODEL")
-        if recipe.cot_author == "base" and not config.base_model.path:
-            raise ConfigError("base_model.path", f"recipe '{recipe.name}' has the base model write its own CoT: "
-                                                 "a model built from scratch cannot; set base_model.path")
-        if self.cot == "llm" and self.cot_author is None:
-            raise ConfigError("teacher", "data.cot = 'llm' needs a model to write the CoT: set teacher = MODEL")
+        authors: dict[str, str | None] = {}
+        for arm in self.arms:
+            recipe, config = arm.recipe, self.config
+            if recipe.cot_author == "teacher" and not config.teacher:
+                raise ConfigError("teacher", f"recipe '{recipe.name}' distils CoT from a teacher: set teacher = MODEL")
+            if recipe.cot_author == "base" and not config.base_model.path:
+                raise ConfigError("base_model.path", f"recipe '{recipe.name}' has the base model write its own CoT: "
+                                                     "a model built from scratch cannot; set base_model.path")
+            author = self.cot_author(arm)
+            if arm.cot == "llm" and author is None:
+                raise ConfigError("teacher", "data.cot = 'llm' needs a model to write the CoT: set teacher = MODEL")
+            if authors.setdefault(arm.cot, author) != author:
+                raise ConfigError("arms", f"arms with CoT '{arm.cot}' have it written by different models; "
+                                          "one run builds one dataset per CoT writer")
 
-    @property
-    def cot(self) -> str:
-        """The CoT writer of the training data: ``data.cot``, else the recipe's."""
-        return self.config.data.cot or self.recipe.cot or "none"
-
-    @property
-    def cot_author(self) -> str | None:
-        """The model that writes an ``llm`` CoT: the base model (Self-Distill) or the teacher."""
-        if self.cot != "llm":
+    def cot_author(self, arm: Arm) -> str | None:
+        """The model that writes an arm's ``llm`` CoT: the base model (Self-Distill) or the teacher."""
+        if arm.cot != "llm":
             return None
-        return self.config.base_model.path if self.recipe.cot_author == "base" else self.config.teacher
+        return self.config.base_model.path if arm.recipe.cot_author == "base" else self.config.teacher
 
     @property
     def prompt_style(self) -> str:
@@ -96,17 +123,35 @@ class Pipeline:
 
         quiet_libraries()
         domain = self._stage("domain", self._domain)
-        data = self._stage("data", lambda: self._data(domain))
-        models = [self._stage("base", lambda: self._base(data))]
-        for index, stage in enumerate(self.recipe.stages, 1):
-            previous = models[-1]
-            name = f"{index}-{stage.label}"
-            models.append(self._stage(f"train:{name}", lambda: self._train(stage, name, previous, data)))
-        evaluation = self._stage("eval", lambda: self._evaluate(models, data))
+        cots = list(dict.fromkeys(arm.cot for arm in self.arms))
+        single = self.config.arms == ()
+        datas = {cot: self._stage("data" if single else f"data:{cot}", lambda: self._data(domain, cot, single))
+                 for cot in cots}
+        _same_problems(datas)
+        models = [self._stage("base", lambda: self._base(list(datas.values())))]
+        trained: dict[tuple[str, tuple[str, ...]], dict[str, Any]] = {}
+        finals = []
+        for arm in self.arms:
+            previous = models[0]
+            for index, stage in enumerate(arm.stages, 1):
+                chain = tuple(s.label for s in arm.stages[:index])
+                if (arm.cot, chain) not in trained:
+                    name = f"{index}-{stage.label}" if single else f"{arm.cot}/{'+'.join(chain)}"
+                    label = f"{previous['label']}+{stage.label}" if single else f"{arm.cot}: base+{'+'.join(chain)}"
+                    trained[arm.cot, chain] = self._stage(
+                        f"train:{name}", lambda: self._train(stage, name, label, previous, datas[arm.cot]))
+                previous = trained[arm.cot, chain]
+            finals.append(previous)
+        models += list(trained.values())
+        evaluation = self._stage("eval", lambda: self._evaluate(models, datas[cots[0]]))
+        arms = [] if single else [{"label": arm.label, "recipe": arm.recipe.name, "cot": arm.cot,
+                                   "stages": [s.label for s in arm.stages], "model": final["label"]}
+                                  for arm, final in zip(self.arms, finals)]
         from .report import write_report
 
         self.status("report", "writing the report")
-        return write_report(self.out, self.config, self.recipe, domain, data, models, evaluation)
+        return write_report(self.out, self.config, self.recipe, domain, datas[cots[0]], models, evaluation,
+                            arms=arms, datasets=list(datas.values()))
 
     def _stage(self, name: str, work: Callable[[], dict[str, Any]]) -> dict[str, Any]:
         if name in self.stages:
@@ -155,7 +200,7 @@ class Pipeline:
         return {"name": result.domain.name, "source": "induced", "file": str(folder / "domain.pddl"),
                 "generator": False, "seeds": seeds, "model": cfg.induce_model}
 
-    def _data(self, domain: dict[str, Any]) -> dict[str, Any]:
+    def _data(self, domain: dict[str, Any], cot: str, single: bool) -> dict[str, Any]:
         from sct_data import BuildConfig, build_dataset
         from sct_data.domain_mix import single_domain_mix
 
@@ -171,19 +216,20 @@ class Pipeline:
                                     cfg.min_length, cfg.max_length, cfg.seed, 10, "changed",
                                     suite=cfg.suite if generated else None,
                                     distribution="natural" if generated and cfg.lengths == "natural" else "weighted")
-        folder = self.out / "data"
+        folder = self.out / "data" if single else self.out / "data" / cot
+        arm = next(arm for arm in self.arms if arm.cot == cot)
 
         def progress(phase: str, done: int, total: int) -> None:
-            self.progress("data", done, total, phase)
+            self.progress("data" if single else f"data:{cot}", done, total, phase)
 
-        config = BuildConfig(mix=mix, cot=self.cot, model=self.cot_author, suboptimal=cfg.suboptimal,
+        config = BuildConfig(mix=mix, cot=cot, model=self.cot_author(arm), suboptimal=cfg.suboptimal,
                              repeats=cfg.repeats, prompt_style=self.prompt_style)
         result = build_dataset(folder, config, workers=cfg.workers, progress=progress)
         splits = [row["split"] for row in result.rows]
-        return {"folder": str(folder), "cot": self.cot, "prompt_style": self.prompt_style,
+        return {"folder": str(folder), "cot": cot, "prompt_style": self.prompt_style,
                 "train": splits.count("train"), "held_out": splits.count("held_out")}
 
-    def _base(self, data: dict[str, Any]) -> dict[str, Any]:
+    def _base(self, datas: list[dict[str, Any]]) -> dict[str, Any]:
         cfg = self.config.base_model
         if cfg.path:
             return {"label": "base", "model": cfg.path, "built": False}
@@ -194,7 +240,7 @@ class Pipeline:
 
         folder, staging = self.out / "models" / "base", self.out / "models" / "base.tmp"
         shutil.rmtree(staging, ignore_errors=True)
-        rows = load_rows(data["folder"], "train")
+        rows = [row for data in datas for row in load_rows(data["folder"], "train")]
         texts = [m["content"] for row in rows for m in row["messages"]]
         build_tiny_model(staging, texts, tokenizer=cfg.tokenizer, vocab_size=cfg.vocab_size, hidden_size=cfg.hidden_size,
                          num_layers=cfg.num_layers, num_heads=cfg.num_heads,
@@ -205,7 +251,8 @@ class Pipeline:
         return {"label": "base", "model": str(folder), "built": True, "parameters": _parameters(folder),
                 "tokenizer": cfg.tokenizer}
 
-    def _train(self, stage, name: str, previous: dict[str, Any], data: dict[str, Any]) -> dict[str, Any]:
+    def _train(self, stage: Stage, name: str, label: str, previous: dict[str, Any],
+               data: dict[str, Any]) -> dict[str, Any]:
         from sct_train.dpo import train_dpo
         from sct_train.rl import train_rl
         from sct_train.runtime import progress_info
@@ -225,8 +272,8 @@ class Pipeline:
             summary = train_rl(settings, self.sct, progress=progress)
         else:
             summary = train_dpo(settings, self.sct, progress=progress)
-        label = f"{previous['label']}+{stage.label}"
-        return {"label": label, "model": summary["model"], "stage": stage.label, "output_dir": settings.output_dir,
+        return {"label": label, "model": summary["model"], "stage": stage.label, "from": previous["label"],
+                "output_dir": settings.output_dir,
                 "global_step": summary["global_step"], "train_loss": summary["train_loss"],
                 "throughput": summary["throughput"], "log": summary["log"], "dual_log": summary.get("dual_log")}
 
@@ -234,7 +281,7 @@ class Pipeline:
         from sct_eval import EvalOptions, Method, evaluate
 
         cfg = self.config.eval
-        evaluated = models if cfg.base or not self.recipe.stages else models[1:]
+        evaluated = models if cfg.base or len(models) == 1 else models[1:]
         specs = [m["model"] for m in evaluated] + list(cfg.models)
         method = Method.of(self.recipe.method, cfg.k)
 
@@ -247,6 +294,21 @@ class Pipeline:
                           names={m["model"]: m["label"] for m in models})
         return {"folder": str(result.out), "summary": result.summary,
                 "files": {k: str(v) for k, v in result.files.items()}}
+
+
+def _same_problems(datas: dict[str, dict[str, Any]]) -> None:
+    """Arms compare CoT writers on the same problems: every dataset must hold the same ones."""
+    from sct_train.rows import load_rows
+
+    if len(datas) < 2:
+        return
+    seen = {cot: [(r["id"], r["problem_pddl"]) for split in ("train", "held_out") for r in load_rows(d["folder"], split)]
+            for cot, d in datas.items()}
+    first, *others = seen
+    for cot in others:
+        if seen[cot] != seen[first]:
+            raise SctError(f"the datasets of CoT '{first}' and '{cot}' hold different problems; "
+                           "rebuild them from the same data config")
 
 
 def _parameters(folder: Path) -> int:

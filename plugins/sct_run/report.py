@@ -18,8 +18,10 @@ CURVES = {"sft": ("loss",), "dpo": ("loss", "rewards/margins"),
 
 
 def write_report(out: Path, config: RunConfig, recipe: Recipe, domain: dict, data: dict, models: list[dict],
-                 evaluation: dict) -> dict[str, Any]:
-    """Write the report files into ``out``; returns ``report.json``'s content."""
+                 evaluation: dict, arms: list[dict] | None = None, datasets: list[dict] | None = None) -> dict[str, Any]:
+    """Write the report files into ``out``; returns ``report.json``'s content.  ``arms``: the
+    ``[[arms]]`` of a comparison (label, recipe, cot, stages and the label of its final model);
+    ``datasets``: every training set built (one per CoT writer)."""
     labels = {m["model"]: m["label"] for m in models}
     runs = [{**run, "label": labels.get(run["model"], run["label"])} for run in evaluation["summary"]["runs"]]
     report = {
@@ -31,6 +33,8 @@ def write_report(out: Path, config: RunConfig, recipe: Recipe, domain: dict, dat
         "models": [{k: v for k, v in m.items() if k != "log"} for m in models],
         "suites": evaluation["summary"]["suites"],
         "results": runs,
+        "arms": arms or [],
+        "datasets": datasets or [data],
         "files": {"markdown": str(out / "report.md"), "json": str(out / "report.json"),
                   "results_png": str(out / "results.png"), "training_png": str(out / "training.png"),
                   "eval": evaluation["folder"]},
@@ -46,32 +50,40 @@ def write_report(out: Path, config: RunConfig, recipe: Recipe, domain: dict, dat
 
 def markdown(report: dict[str, Any], models: list[dict]) -> str:
     """The report as markdown: setup, results (success rate / progress score / tokens), training."""
-    recipe, data, domain = report["recipe"], report["data"], report["domain"]
+    recipe, data, domain, arms = report["recipe"], report["data"], report["domain"], report["arms"]
     lines = [f"# sct run: {recipe['name']}", "", recipe["description"], "",
-             f"- domain: `{domain['name']}` ({domain['source']})",
-             f"- training data: {data['train']} problems, {data['held_out']} held out, CoT `{data['cot']}`"
-             + (f" (the recipe's is `{recipe['cot']}`; set `data.cot` to use it)"
-                if recipe["cot"] and recipe["cot"] != data["cot"] else "") + f" (`{data['folder']}`)",
-             f"- base model: {_base_line(models[0])}; prompt style `{data.get('prompt_style', 'paper')}` "
-             "(in training and evaluation; recorded in every model directory)",
-             f"- stages: {' -> '.join(recipe['stages']) or 'none (inference baseline)'}; evaluated with "
-             f"`{recipe['method']}`", ""]
+             f"- domain: `{domain['name']}` ({domain['source']})"]
+    if arms:
+        lines += [f"- training data: {data['train']} problems, {data['held_out']} held out, the same for every arm; "
+                  "CoT " + ", ".join(f"`{d['cot']}` (`{d['folder']}`)" for d in report["datasets"])]
+    else:
+        lines += [f"- training data: {data['train']} problems, {data['held_out']} held out, CoT `{data['cot']}`"
+                  + (f" (the recipe's is `{recipe['cot']}`; set `data.cot` to use it)"
+                     if recipe["cot"] and recipe["cot"] != data["cot"] else "") + f" (`{data['folder']}`)"]
+    lines += [f"- base model: {_base_line(models[0])}; prompt style `{data.get('prompt_style', 'paper')}` "
+              "(in training and evaluation; recorded in every model directory)",
+              (f"- {len(arms)} arms (below)" if arms else
+               f"- stages: {' -> '.join(recipe['stages']) or 'none (inference baseline)'}")
+              + f"; evaluated with `{recipe['method']}`", ""]
     suites = report["suites"]
+    if arms:
+        lines += arms_table(arms, report["results"], suites)
     lines += ["## Results", "",
               "Success rate / progress score per suite and overall (mean completion tokens overall), "
               "as in the paper's Table 1.", ""]
-    header = ["model", *suites, "overall", "tokens"]
+    header = ["model", *suites, "overall", "tokens", "tokens / solved"]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for run in report["results"]:
         cells = [_cell(run["suites"].get(s)) for s in suites] + [_cell(run["overall"])]
         tokens = run["overall"].get("mean_completion_tokens")
-        lines.append(f"| {run['label']} | " + " | ".join(cells) + f" | {'-' if tokens is None else f'{tokens:.0f}'} |")
+        lines.append(f"| {run['label']} | " + " | ".join(cells) + f" | {'-' if tokens is None else f'{tokens:.0f}'} | "
+                     f"{_tokens_per_solved(run['overall'])} |")
     lines += ["", "Failures of the first invalid step, overall:", ""]
     categories = [c for c in next(iter(report["results"]), {}).get("overall", {}).get("failures", {})]
     lines += ["| model | " + " | ".join(categories) + " |", "|---|" + "---|" * len(categories)]
     for run in report["results"]:
         lines.append(f"| {run['label']} | " + " | ".join(str(run["overall"]["failures"][c]) for c in categories) + " |")
-    lines += ["", "## What each stage added", ""] + stage_gains(report["results"], suites)
+    lines += ["", "## What each stage added", ""] + stage_gains(report["results"], suites, models)
     lines += ["", "## Training", "", "| stage | steps | seconds | tokens/s | " + " | ".join(_all_curve_keys()) + " |",
               "|---|---|---|---|" + "---|" * len(_all_curve_keys())]
     for m in models[1:]:
@@ -94,13 +106,31 @@ def _base_line(base: dict) -> str:
     return f"built here ({base['parameters']:,} parameters, {base.get('tokenizer', 'bpe')} tokenizer)"
 
 
-def stage_gains(results: list[dict], suites: list[str]) -> list[str]:
+def arms_table(arms: list[dict], results: list[dict], suites: list[str]) -> list[str]:
+    """The comparison: one row per arm (recipe, CoT, stages) with its final model's results."""
+    by_label = {run["label"]: run for run in results}
+    header = ["arm", "recipe", "CoT", "stages", *suites, "overall", "tokens / solved"]
+    lines = ["## Arms", "", "Success rate / progress score of each arm's final model; tokens per solved task "
+             "(all completion tokens over the tasks solved), overall.", "",
+             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for arm in arms:
+        run = by_label.get(arm["model"])
+        cells = ([_cell(run["suites"].get(s)) for s in suites] + [_cell(run["overall"]), _tokens_per_solved(run["overall"])]
+                 if run else ["not evaluated"] * (len(suites) + 2))
+        lines.append(f"| {arm['label']} | {arm['recipe']} | `{arm['cot']}` | {' -> '.join(arm['stages']) or '-'} | "
+                     + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+def stage_gains(results: list[dict], suites: list[str], models: list[dict] = ()) -> list[str]:
     """One line per training stage: its change in success rate and progress score against the
-    model it started from, overall and per suite; a stage that improved nothing says so."""
+    model it started from (``models``' ``from``, else the label before the last ``+``), overall
+    and per suite; a stage that improved nothing says so."""
     lines = []
     by_label = {run["label"]: run for run in results}
+    starts = {m["label"]: m["from"] for m in models if m.get("from")}
     for run in results:
-        start = run["label"].rpartition("+")[0]
+        start = starts.get(run["label"]) or run["label"].rpartition("+")[0]
         previous = by_label.get(start)
         if previous is None:
             if start:
@@ -142,6 +172,13 @@ def _delta(run: dict, previous: dict, suite: str) -> str:
         return "-"
     return (f"{now['success_rate'] - before['success_rate']:+.2f} / "
             f"{now['progress_score'] - before['progress_score']:+.2f}")
+
+
+def _tokens_per_solved(stats: dict) -> str:
+    tokens, solved = stats.get("mean_completion_tokens"), stats.get("successes")
+    if tokens is None or not solved:
+        return "-"
+    return f"{tokens * stats['n'] / solved:.0f}"
 
 
 def _cell(stats: dict | None) -> str:
