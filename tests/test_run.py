@@ -176,6 +176,9 @@ def test_arms_train_side_by_side_on_the_same_problems_and_share_stages(tmp_path)
     ([{"label": "a"}, {"label": "a", "cot": "compact"}], "arms", "arm labels repeat: a, a"),
     ([{"label": "a", "cot": "verse"}], "arms[0].cot", "'verse' is not allowed (allowed: symbolic, symbol-only"),
     ([{"label": "a", "recipe": "SCT_PPO"}], None, "unknown recipe 'SCT_PPO'"),
+    ([{"label": "a", "stages": []}], "arms[0].stages", "arm 'a' trains nothing: give it a stage"),
+    ([{"label": "a", "recipe": "Majority-Vote", "stages": ["sft"]}], "arms[0].recipe",
+     "'Majority-Vote' is evaluated with 'majority-vote'; the run evaluates every arm with 'direct'"),
 ])
 def test_arm_errors_name_the_field(tmp_path, arms, field, message):
     from sct_sdk import Sct

@@ -69,6 +69,11 @@ class Pipeline:
                 stages = recipe.stages if cfg.stages is None else tuple(Stage.of(label) for label in cfg.stages)
             except SctError as exc:
                 raise ConfigError(f"arms[{index}].stages", str(exc)) from None
+            if not stages:
+                raise ConfigError(f"arms[{index}].stages", f"arm '{cfg.label}' trains nothing: give it a stage")
+            if recipe.method != self.recipe.method:
+                raise ConfigError(f"arms[{index}].recipe", f"'{recipe.name}' is evaluated with '{recipe.method}'; "
+                                                           f"the run evaluates every arm with '{self.recipe.method}'")
             arms.append(Arm(cfg.label, recipe, cfg.cot or data_cot or recipe.cot or "none", stages))
         return tuple(arms)
 
@@ -128,21 +133,9 @@ class Pipeline:
         datas = {cot: self._stage("data" if single else f"data:{cot}", lambda: self._data(domain, cot, single))
                  for cot in cots}
         _same_problems(datas)
-        models = [self._stage("base", lambda: self._base(list(datas.values())))]
-        trained: dict[tuple[str, tuple[str, ...]], dict[str, Any]] = {}
-        finals = []
-        for arm in self.arms:
-            previous = models[0]
-            for index, stage in enumerate(arm.stages, 1):
-                chain = tuple(s.label for s in arm.stages[:index])
-                if (arm.cot, chain) not in trained:
-                    name = f"{index}-{stage.label}" if single else f"{arm.cot}/{'+'.join(chain)}"
-                    label = f"{previous['label']}+{stage.label}" if single else f"{arm.cot}: base+{'+'.join(chain)}"
-                    trained[arm.cot, chain] = self._stage(
-                        f"train:{name}", lambda: self._train(stage, name, label, previous, datas[arm.cot]))
-                previous = trained[arm.cot, chain]
-            finals.append(previous)
-        models += list(trained.values())
+        base = self._stage("base", lambda: self._base(list(datas.values())))
+        trained, finals = self._train_arms(base, datas, single)
+        models = [base, *trained]
         evaluation = self._stage("eval", lambda: self._evaluate(models, datas[cots[0]]))
         arms = [] if single else [{"label": arm.label, "recipe": arm.recipe.name, "cot": arm.cot,
                                    "stages": [s.label for s in arm.stages], "model": final["label"]}
@@ -152,6 +145,25 @@ class Pipeline:
         self.status("report", "writing the report")
         return write_report(self.out, self.config, self.recipe, domain, datas[cots[0]], models, evaluation,
                             arms=arms, datasets=list(datas.values()))
+
+    def _train_arms(self, base: dict[str, Any], datas: dict[str, dict[str, Any]],
+                    single: bool) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        """Every arm's stages from ``base``, each (CoT, leading stages) trained once; returns the
+        trained models in order and each arm's final model."""
+        trained: dict[tuple[str, tuple[str, ...]], dict[str, Any]] = {}
+        finals = []
+        for arm in self.arms:
+            previous = base
+            for index, stage in enumerate(arm.stages, 1):
+                chain = tuple(s.label for s in arm.stages[:index])
+                if (arm.cot, chain) not in trained:
+                    name = f"{index}-{stage.label}" if single else f"{arm.cot}/{'+'.join(chain)}"
+                    label = f"{previous['label']}+{stage.label}" if single else f"{arm.cot}: base+{'+'.join(chain)}"
+                    trained[arm.cot, chain] = self._stage(
+                        f"train:{name}", lambda: self._train(stage, name, label, previous, datas[arm.cot]))
+                previous = trained[arm.cot, chain]
+            finals.append(previous)
+        return list(trained.values()), finals
 
     def _stage(self, name: str, work: Callable[[], dict[str, Any]]) -> dict[str, Any]:
         if name in self.stages:
