@@ -41,8 +41,9 @@ CHAT_TEMPLATE = (
 #: The list format then takes one piece per atom head and one per argument (``[on, 3, 1]``:
 #: ``[on``, ``, 3``, ``, 1``, ``]``).  Every character of a text is in exactly one piece, so
 #: decoding (concatenation) gives the text back exactly.
-WORD_PATTERN = (r"(?:,? )?(?:[^\w\s]+ )*[^\w\s]*\[[A-Za-z_][\w\-]*|(?:,? )?[\w\-]+"
-                r"|(?:,? )?[^\w\s]+(?: [^\w\s]+)*|\s+")
+#: (the opener of an atom head, up to its ``[``; a predicate or action name)
+OPENER, NAME = r"(?:,? )?(?:[^\w\s]+ )*[^\w\s]*\[", r"[A-Za-z_][\w\-]*"
+WORD_PATTERN = rf"{OPENER}{NAME}|(?:,? )?[\w\-]+|(?:,? )?[^\w\s]+(?: [^\w\s]+)*|\s+"
 #: words every word-level vocabulary holds whatever its corpus: the integers of the paper's list
 #: format (object names) up to this bound, with and without their leading space
 RESERVED_INTEGERS = 100
@@ -96,7 +97,7 @@ def _opener_pieces(texts: list[str]) -> str:
     still a known piece."""
     import re
 
-    fused = re.compile(r"((?:,? )?(?:[^\w\s]+ )*[^\w\s]*\[)([A-Za-z_][\w\-]*)")
+    fused = re.compile(f"({OPENER})({NAME})")
     openers, names = set(), set()
     for text in texts:
         for opener, name in fused.findall(text):
