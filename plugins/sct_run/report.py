@@ -114,9 +114,8 @@ def arms_table(arms: list[dict], results: list[dict], suites: list[str]) -> list
              "(all completion tokens over the tasks solved), overall.", "",
              "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for arm in arms:
-        run = by_label.get(arm["model"])
-        cells = ([_cell(run["suites"].get(s)) for s in suites] + [_cell(run["overall"]), _tokens_per_solved(run["overall"])]
-                 if run else ["not evaluated"] * (len(suites) + 2))
+        run = by_label[arm["model"]]  # every arm trains, and every trained model is evaluated
+        cells = [_cell(run["suites"].get(s)) for s in suites] + [_cell(run["overall"]), _tokens_per_solved(run["overall"])]
         lines.append(f"| {arm['label']} | {arm['recipe']} | `{arm['cot']}` | {' -> '.join(arm['stages']) or '-'} | "
                      + " | ".join(cells) + " |")
     return lines + [""]
