@@ -170,6 +170,23 @@ def test_arms_train_side_by_side_on_the_same_problems_and_share_stages(tmp_path)
     assert "- `none: base+sft`: overall success" in markdown and "`base` was not evaluated" in markdown
 
 
+def test_arms_refuse_datasets_that_hold_different_problems(tmp_path):
+    from sct_run.pipeline import _same_problems
+
+    def dataset(cot, problem):
+        folder = tmp_path / cot
+        folder.mkdir()
+        row = {"id": "p-1", "problem_pddl": problem, "messages": [{"role": "user", "content": "q"},
+                                                                  {"role": "assistant", "content": "a"}]}
+        for split in ("train", "held_out"):
+            (folder / f"{split}.jsonl").write_text(json.dumps(row) + "\n")
+        return {"folder": str(folder)}
+
+    _same_problems({"none": dataset("none", "(p1)"), "compact": dataset("compact", "(p1)")})
+    with pytest.raises(SctError, match="the datasets of CoT 'none' and 'symbol-only' hold different problems"):
+        _same_problems({"none": dataset("none2", "(p1)"), "symbol-only": dataset("symbol-only", "(p2)")})
+
+
 @pytest.mark.parametrize("arms, field, message", [
     ([{"label": "a", "stages": ["sft", "ppo"]}], "arms[0].stages", "unknown stage kind 'ppo' (allowed: sft, rl, dpo)"),
     ([{"label": "a", "stages": ["rl-adam"]}], "arms[0].stages", "an rl stage needs an objective out of cpo, lccs, success"),
