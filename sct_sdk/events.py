@@ -10,8 +10,11 @@ from typing import Any
 class Event:
     """One thing that happened in a stage.
 
-    ``kind`` is ``"start"``, ``"advance"``, ``"finish"`` or ``"report"``; ``current`` and
-    ``total`` describe progress; ``data`` carries a report's figures.
+    ``kind`` is ``"start"``, ``"advance"``, ``"finish"``, ``"note"`` (a line of news) or
+    ``"report"``; ``stage`` names the work (``"eval"``, ``"train:1-sft"``); ``current`` and
+    ``total`` describe progress; ``message`` is a progress event's info text (e.g. the loss);
+    ``data`` carries a report's figures (and a start event's ``unit``).  See
+    ``sct_sdk.progress``.
     """
 
     kind: str

@@ -31,7 +31,9 @@ if TYPE_CHECKING:
     from .model import Domain, Plan, Problem, Task
     from .planners import Planner
     from .recipes import Recipe
+    from .suites import Suite
     from .tools import Tool
+    from .trainers import Trainer
     from .validators import Validator
 
 hookspec = pluggy.HookspecMarker("sct")
@@ -51,6 +53,11 @@ def sct_register_domain_sources(sct: "Sct", register: "Callable[[DomainSource], 
 @hookspec
 def sct_register_problem_samplers(sct: "Sct", register: "Callable[[ProblemSampler], None]") -> None:
     """Register problem samplers."""
+
+
+@hookspec
+def sct_register_suites(sct: "Sct", register: "Callable[[Suite], None]") -> None:
+    """Register evaluation suites (seeded task families with certified optimal plans)."""
 
 
 @hookspec
@@ -101,6 +108,11 @@ def sct_register_tools(sct: "Sct", register: "Callable[[Tool], None]") -> None:
 @hookspec
 def sct_register_recipes(sct: "Sct", register: "Callable[[Recipe], None]") -> None:
     """Register training recipes (data, stages, inference method) that ``sct run`` can run."""
+
+
+@hookspec
+def sct_register_trainers(sct: "Sct", register: "Callable[[Trainer], None]") -> None:
+    """Register trainers: one per training-stage kind (``sft``, ``rl``, ``dpo``, ...) recipes use."""
 
 
 @hookspec

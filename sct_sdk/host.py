@@ -2,21 +2,41 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from dataclasses import fields
+from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
 import pluggy
 
 from .errors import SctError, UnknownComponentError
 from .events import Event
+from .files import read_text
 from .model import Domain, Plan, Problem, Task
-from .planners import SearchResult, SolveOptions
+from .planners import Planner, SearchResult, SolveOptions
 from .plugins import create_plugin_manager
 from .registry import Registry
 
 if TYPE_CHECKING:
-    from .validators import ValidationResult
+    from .components import (
+        CotWriter,
+        DomainSource,
+        LanguageModel,
+        PerceptionBackend,
+        ProblemSampler,
+        RewardFunction,
+        RobotBackend,
+    )
+    from .progress import ProgressTask
+    from .recipes import Recipe
+    from .suites import Suite
+    from .tools import Tool
+    from .trainers import Trainer
+    from .validators import ValidationResult, Validator
+
+T = TypeVar("T")
+SOLVE_OPTIONS = tuple(f.name for f in fields(SolveOptions))
 
 
 class Sct:
@@ -34,59 +54,73 @@ class Sct:
     def hook(self) -> Any:
         return self.pm.hook
 
-    def _collect(self, kind: str, hook: Callable[..., Any], **kwargs: Any) -> Registry:
-        registry: Registry = Registry(kind)
-        hook(sct=self, register=registry.add, **kwargs)
+    def _collect(self, kind: str, hook: Callable[..., Any], key: Callable[[Any], str] | None = None) -> Registry[Any]:
+        """A registry of ``kind`` filled by ``hook``; ``key`` names a component (default: its
+        ``name`` attribute; an explicit ``register(component, name)`` wins)."""
+        registry: Registry[Any] = Registry(kind)
+        if key is None:
+            hook(sct=self, register=registry.add)
+        else:
+            hook(sct=self, register=lambda c, name=None: registry.add(c, name or key(c)))
         return registry
 
     # --- registries, each filled once on first use ---------------------------------------
     @cached_property
-    def planners(self) -> Registry:
+    def planners(self) -> "Registry[Planner]":
         return self._collect("planner", self.hook.sct_register_planners)
 
     @cached_property
-    def validators(self) -> Registry:
+    def validators(self) -> "Registry[Validator]":
         return self._collect("validator", self.hook.sct_register_validators)
 
     @cached_property
-    def domain_sources(self) -> Registry:
+    def domain_sources(self) -> "Registry[DomainSource]":
         return self._collect("domain source", self.hook.sct_register_domain_sources)
 
     @cached_property
-    def problem_samplers(self) -> Registry:
-        return self._collect("problem sampler", self.hook.sct_register_problem_samplers)
+    def suites(self) -> "Registry[Suite]":
+        return self._collect("suite", self.hook.sct_register_suites)
 
     @cached_property
-    def cot_writers(self) -> Registry:
-        return self._collect("CoT writer", self.hook.sct_register_cot_writers)
-
-    @cached_property
-    def reward_functions(self) -> Registry:
-        registry: Registry = Registry("reward function")
-        self.hook.sct_register_reward_functions(
-            sct=self, register=lambda f, name=None: registry.add(f, name or f.__name__)
-        )
+    def problem_samplers(self) -> "Registry[ProblemSampler]":
+        """The registered problem samplers and, as each is one, the registered suites."""
+        registry = self._collect("problem sampler", self.hook.sct_register_problem_samplers)
+        for suite in self.suites:
+            registry.add(suite)
         return registry
 
     @cached_property
-    def models(self) -> Registry:
+    def cot_writers(self) -> "Registry[CotWriter]":
+        return self._collect("CoT writer", self.hook.sct_register_cot_writers)
+
+    @cached_property
+    def reward_functions(self) -> "Registry[RewardFunction]":
+        return self._collect("reward function", self.hook.sct_register_reward_functions, key=lambda f: f.__name__)
+
+    @cached_property
+    def models(self) -> "Registry[LanguageModel]":
         return self._collect("model", self.hook.sct_register_models)
 
     @cached_property
-    def perception_backends(self) -> Registry:
+    def perception_backends(self) -> "Registry[PerceptionBackend]":
         return self._collect("perception backend", self.hook.sct_register_perception_backends)
 
     @cached_property
-    def robot_backends(self) -> Registry:
+    def robot_backends(self) -> "Registry[RobotBackend]":
         return self._collect("robot backend", self.hook.sct_register_robot_backends)
 
     @cached_property
-    def tools(self) -> Registry:
+    def tools(self) -> "Registry[Tool]":
         return self._collect("tool", self.hook.sct_register_tools)
 
     @cached_property
-    def recipes(self) -> Registry:
+    def recipes(self) -> "Registry[Recipe]":
         return self._collect("recipe", self.hook.sct_register_recipes)
+
+    @cached_property
+    def trainers(self) -> "Registry[Trainer]":
+        """Trainers by the stage kind they run (``sft``, ``rl``, ``dpo``, ...)."""
+        return self._collect("trainer", self.hook.sct_register_trainers, key=lambda t: t.kind)
 
     def model(self, spec: str) -> Any:
         """A language model by registered name, else by a model string a plugin resolves."""
@@ -141,9 +175,19 @@ class Sct:
         return plan
 
     # --- stages --------------------------------------------------------------------------------
-    def solve(self, task: Task, planner: str = "gbfs", **options: Any) -> SearchResult:
-        """Solve ``task`` with the named planner; ``options`` are ``SolveOptions`` fields."""
-        return self.planners.get(planner).solve(task, SolveOptions(**options))
+    def solve(self, task: Task, planner: str = "gbfs", options: SolveOptions | None = None,
+              **fields: Any) -> SearchResult:
+        """Solve ``task`` with the named planner.  ``options`` (a ``SolveOptions``) or its fields
+        as keywords (``optimal=True, timeout_s=10``); a name that is no field is an ``SctError``
+        listing the valid ones."""
+        unknown = sorted(set(fields) - set(SOLVE_OPTIONS))
+        if unknown:
+            raise SctError(f"unknown solve option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} "
+                           f"(valid: {', '.join(SOLVE_OPTIONS)})")
+        chosen = options if options is not None else SolveOptions()
+        if fields:
+            chosen = replace(chosen, **fields)
+        return self.planners.get(planner).solve(task, chosen)
 
     def validate(self, task: Task, plan: Plan, validator: str = "sct") -> "ValidationResult":
         """Simulate ``plan`` on ``task`` and score it."""
@@ -153,12 +197,17 @@ class Sct:
         """Send a progress/report event to every plugin that listens."""
         self.hook.sct_on_event(event=Event(kind=kind, stage=stage, message=message, **fields))
 
+    def progress(self, name: str, total: int | None = None, *, unit: str = "", info: str = "") -> "ProgressTask":
+        """Start reporting the progress of the work called ``name`` (a ``start`` event); the
+        returned task sends ``advance``, ``note`` and ``finish`` events (``sct_sdk.progress``)."""
+        from .progress import ProgressTask
+
+        self.emit("start", name, info, total=total, data={"unit": unit} if unit else {})
+        return ProgressTask(self, name, total)
+
 
 def _read(path: str | Path) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
+    return read_text(path, errors="replace")
 
 
 _default: Sct | None = None
