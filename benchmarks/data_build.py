@@ -49,7 +49,7 @@ class PyperplanPlanner:
         from pyperplan import planner
         from pyperplan.heuristics.relaxation import hFFHeuristic
         from pyperplan.search import greedy_best_first_search
-        from sct_pddl.writer import write_domain, write_problem
+        from sct_pddl import write_domain, write_problem
 
         logging.disable(logging.INFO)
         started = time.perf_counter()
@@ -103,10 +103,11 @@ def cpu_s() -> float:
 
 def timed_build(config, workers: int) -> tuple[float, float, object]:
     from sct_data import build_dataset
+    from sct_sdk import Sct
 
     with tempfile.TemporaryDirectory(prefix="bench-data-") as out:
         wall, cpu = time.perf_counter(), cpu_s()
-        result = build_dataset(out, config, workers=workers)
+        result = build_dataset(Sct(), out, config, workers=workers)
         return time.perf_counter() - wall, cpu_s() - cpu, result
 
 

@@ -26,14 +26,15 @@ COTS = ("none", "symbol-only", "symbolic")
 
 
 def build_data(out: Path, n: int) -> dict[str, Path]:
-    from sct_data import BuildConfig, build_dataset
-    from sct_data.domain_mix import single_domain_mix
+    from sct_data import BuildConfig, build_dataset, single_domain_mix
+    from sct_sdk import Sct
 
-    mix = single_domain_mix("blocksworld", (), "auto", n, 0.1, (1, 0, 0, 0), 1, 6, 0, 10, "changed")
+    sct = Sct()
+    mix = single_domain_mix(sct, domain="blocksworld", n=n, held_out=0.1, weights=(1, 0, 0, 0), max_length=6)
     folders = {}
     for cot in COTS:
         folders[cot] = out / "data" / cot
-        build_dataset(folders[cot], BuildConfig(mix=mix, cot=cot), workers=2)
+        build_dataset(sct, folders[cot], BuildConfig(mix=mix, cot=cot), workers=2)
     return folders
 
 
@@ -82,13 +83,17 @@ def main() -> None:
     args = parser.parse_args()
 
     from sct_eval import EvalOptions, Method, evaluate
-    from sct_run.config import DEFAULT_RL, DEFAULT_SFT
+    import tomllib
+
+    from sct_run.config import default_text
     from sct_sdk.configs import from_mapping
     from sct_train.runtime import quiet_libraries
     from sct_train.settings import RLSettings, SFTSettings
     from sct_train.sft import train_sft
 
     quiet_libraries()
+    default = tomllib.loads(default_text())
+    DEFAULT_SFT, DEFAULT_RL = default["sft"], default["rl"]
     out = Path(args.out)
     sct = Sct()
     started = time.perf_counter()
@@ -101,14 +106,14 @@ def main() -> None:
                                               "model": base, "data": str(folders[cot]),
                                               "output_dir": str(out / f"sft-{cot}")})
         summaries[f"SFT {cot}"] = train_sft(settings)
-        models[f"SFT {cot}"] = summaries[f"SFT {cot}"]["model"]
-        console.print(f"SFT {cot}: {summaries[f'SFT {cot}']['throughput']['seconds']:.0f} s")
+        models[f"SFT {cot}"] = summaries[f"SFT {cot}"].model
+        console.print(f"SFT {cot}: {summaries[f'SFT {cot}'].throughput['seconds']:.0f} s")
     from sct_train.rl import train_rl
 
     rl = from_mapping(RLSettings, {**DEFAULT_RL, "max_steps": args.rl_steps, "model": models["SFT none"],
                                    "data": str(folders["none"]), "output_dir": str(out / "rl-cpo")})
     summaries["SFT none + CPO"] = train_rl(rl, sct)
-    models["SFT none + CPO"] = summaries["SFT none + CPO"]["model"]
+    models["SFT none + CPO"] = summaries["SFT none + CPO"].model
 
     # the held-out problems are the same in the three builds; plan-only rows stand for them
     max_tokens = {"SFT symbolic": 3000, "SFT symbol-only": 900}
@@ -136,13 +141,13 @@ def main() -> None:
     import shutil
 
     shutil.rmtree(paired.output_dir, ignore_errors=True)
-    sct_rate = train_sft(paired)["throughput"]["tokens_per_second"]
+    sct_rate = train_sft(paired).throughput["tokens_per_second"]
     peer = plain_torch_tokens_per_second(base, folders["none"])
     speed = Table(title="training throughput (tokens/s: prompt + completion tokens through forward and backward)")
     for column in ("stage", "steps", "seconds", "tokens/s"):
         speed.add_column(column, justify="right")
     for label, summary in summaries.items():
-        t = summary["throughput"]
+        t = summary.throughput
         speed.add_row(label, str(t["steps"]), f"{t['seconds']:.0f}", f"{t['tokens_per_second']:.0f}")
     console.print(speed)
     console.print(f"same load, 10 steps of batch 8 (plan-only rows): sct SFT (trl) {sct_rate:.0f} tokens/s, "

@@ -13,7 +13,13 @@ from .model import Domain, Plan, Problem, State, Task
 
 @runtime_checkable
 class DomainSource(Protocol):
-    """Produces a planning domain: a built-in one, a file, or one a language model writes."""
+    """Produces a planning domain: a built-in one, a file, or one a language model writes.
+
+    A source of a fixed PDDL domain may also have ``text() -> str``, its PDDL text: the
+    stages that write domain files or parse them again (``sct suite build``, ``sct data
+    build --domain NAME``, the tasks of a suite's families) need it.  ``name`` is the
+    domain's name, and ``<name>.pddl`` the ``domain_file`` of task families over it.
+    """
 
     name: str
 

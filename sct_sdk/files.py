@@ -14,11 +14,17 @@ from .errors import SctError
 def read_text(path: str | Path, *, errors: str = "strict") -> str:
     """The text of ``path`` (UTF-8); an unreadable file is an ``SctError`` naming it and why."""
     try:
-        return Path(path).read_text(encoding="utf-8", errors=errors)
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
+        return read_bytes(path).decode("utf-8", errors=errors)
     except UnicodeDecodeError:
         raise SctError(f"{path}: not UTF-8 text") from None
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The bytes of ``path``; an unreadable file is an ``SctError`` naming it and why."""
+    try:
+        return Path(path).read_bytes()
+    except OSError as exc:
+        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
 
 
 def claim_folder(folder: str | Path, manifest_name: str, manifest: Any, refusal: str) -> Path:

@@ -1,41 +1,51 @@
 """Training recipes: what data a row of the paper's tables is trained on, and which stages run.
 
-A recipe is data, not code: the ``sct_train`` plugin runs its stages, ``sct run`` runs a whole
-recipe (data, training, evaluation).  Plugins add recipes with ``sct_register_recipes``.
+A recipe is data, not code: a stage names a registered trainer (``sct_sdk.trainers``) by its
+kind, ``sct run`` runs a whole recipe (data, training, evaluation).  Plugins add recipes with
+``sct_register_recipes``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .errors import SctError
 
-#: what a training stage does
-STAGE_KINDS = ("sft", "rl", "dpo")
-#: what an RL stage optimises (reward functions of ``sct_rewards``)
-RL_OBJECTIVES = ("cpo", "lccs", "success")
+if TYPE_CHECKING:
+    from .host import Sct
+    from .trainers import Trainer
+
 #: who writes the CoT of an ``llm`` recipe: the model being trained, or a larger teacher
 COT_AUTHORS = ("base", "teacher")
 
 
 @dataclass(frozen=True)
 class Stage:
-    """One training stage: ``sft``, ``rl`` (with an ``objective``) or ``dpo``."""
+    """One training stage: the ``kind`` of a registered trainer (``sft``, ``rl``, ``dpo``, ...)
+    and, for a trainer that has objectives, the ``objective`` (``Stage("rl", "cpo")``)."""
 
     kind: str
     objective: str | None = None
 
-    def __post_init__(self) -> None:
-        if self.kind not in STAGE_KINDS:
-            raise SctError(f"unknown stage kind '{self.kind}' (allowed: {', '.join(STAGE_KINDS)})")
-        if self.kind == "rl" and self.objective not in RL_OBJECTIVES:
-            raise SctError(f"an rl stage needs an objective out of {', '.join(RL_OBJECTIVES)}, not {self.objective!r}")
-        if self.kind != "rl" and self.objective is not None:
-            raise SctError(f"a {self.kind} stage takes no objective")
-
     @property
     def label(self) -> str:
-        return f"rl-{self.objective}" if self.kind == "rl" else self.kind
+        return f"{self.kind}-{self.objective}" if self.objective else self.kind
+
+    def trainer(self, sct: "Sct") -> "Trainer":
+        """The trainer registered on ``sct`` for this stage's kind, its objective checked against
+        the trainer's (an error lists the registered kinds, or the objectives there are)."""
+        if self.kind not in sct.trainers:
+            kinds = ", ".join(t.kind for t in sct.trainers) or "none registered"
+            raise SctError(f"unknown stage kind '{self.kind}' (allowed: {kinds})")
+        trainer = sct.trainers.get(self.kind)
+        objectives = trainer.objectives(sct)
+        if objectives and self.objective not in objectives:
+            raise SctError(f"a {self.kind} stage needs an objective out of {', '.join(objectives)}, "
+                           f"not {self.objective!r}")
+        if not objectives and self.objective is not None:
+            raise SctError(f"a {self.kind} stage takes no objective")
+        return trainer
 
     @classmethod
     def of(cls, label: str) -> "Stage":

@@ -38,15 +38,14 @@ def sct():
 
 
 @pytest.fixture(scope="session")
-def plan_data(tmp_path_factory):
+def plan_data(tmp_path_factory, sct):
     """24 + 4 Blocksworld problems of optimal length <= 6 with plan-only targets."""
     pytest.importorskip("datasets")
-    from sct_data import BuildConfig, build_dataset
-    from sct_data.domain_mix import single_domain_mix
+    from sct_data import BuildConfig, build_dataset, single_domain_mix
 
     out = tmp_path_factory.mktemp("data") / "bw"
-    mix = single_domain_mix("blocksworld", (), "auto", 24, 0.15, (1, 0, 0, 0), 1, 6, 0, 10, "changed")
-    build_dataset(out, BuildConfig(mix=mix, cot="none"), workers=1)
+    mix = single_domain_mix(sct, domain="blocksworld", n=24, held_out=0.15, weights=(1, 0, 0, 0), max_length=6)
+    build_dataset(sct, out, BuildConfig(mix=mix, cot="none"), workers=1)
     return out
 
 

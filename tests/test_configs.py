@@ -58,7 +58,6 @@ def test_bad_sft_fields_are_named(values, field, message):
 
 
 @pytest.mark.parametrize("cls, values, field, message", [
-    (RLSettings, {"objective": "ppo"}, "objective", "'ppo' is not allowed (allowed: cpo, lccs, success)"),
     (RLSettings, {"num_generations": 3}, "num_generations",
      "3 does not divide the batch of per_device_batch_size x gradient_accumulation_steps = 4"),
     (RLSettings, {"num_generations": 1}, "num_generations", "at least 2 completions per prompt"),

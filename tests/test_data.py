@@ -34,9 +34,9 @@ def small_mix(train: int = 36) -> Mix:
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory) -> Path:
+def built(tmp_path_factory, sct) -> Path:
     out = tmp_path_factory.mktemp("data") / "paper-small"
-    build_dataset(out, BuildConfig(mix=small_mix()), workers=1)
+    build_dataset(sct, out, BuildConfig(mix=small_mix()), workers=1)
     return out
 
 
@@ -118,9 +118,9 @@ def test_datasets_reads_jsonl_and_parquet(built):
     assert (built / "distribution.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_plan_only_targets_and_same_dataset_with_two_workers(tmp_path, built):
+def test_plan_only_targets_and_same_dataset_with_two_workers(tmp_path, built, sct):
     config = BuildConfig(mix=small_mix(), cot="none")
-    build_dataset(tmp_path / "a", config, workers=2)
+    build_dataset(sct, tmp_path / "a", config, workers=2)
     rows = read_rows(tmp_path / "a")
     # the target writes Blocksworld objects as the paper's integers (b3 -> 3); the plan column keeps PDDL names
     numbered = {r["id"]: re.sub(r"[a-z](\d+)", r"\1", r["plan"]) for r in rows}
@@ -128,25 +128,25 @@ def test_plan_only_targets_and_same_dataset_with_two_workers(tmp_path, built):
     symbolic = {r["id"]: r for r in read_rows(built)}
     assert [r["id"] for r in rows] == list(symbolic)
     assert all(r["problem_pddl"] == symbolic[r["id"]]["problem_pddl"] for r in rows)
-    build_dataset(tmp_path / "b", BuildConfig(mix=small_mix()), workers=2)
+    build_dataset(sct, tmp_path / "b", BuildConfig(mix=small_mix()), workers=2)
     assert (tmp_path / "b" / "train.jsonl").read_bytes() == (built / "train.jsonl").read_bytes()
 
 
-def test_duplicates_are_drawn_again_and_an_exhausted_range_is_reported(tmp_path):
+def test_duplicates_are_drawn_again_and_an_exhausted_range_is_reported(tmp_path, sct):
     # 2-action stack tasks: the only problems are "b2 on b3" and "b3 on b2"
     few = Mix("tiny", (MixEntry("stack2", train=2, held_out=0, suite="bw-hard-stack", max_length=2),), exclude=())
-    result = build_dataset(tmp_path / "ok", BuildConfig(mix=few, cot="none"))
+    result = build_dataset(sct, tmp_path / "ok", BuildConfig(mix=few, cot="none"))
     assert sorted(r["goal"] for r in result.rows) == ["[[above, b2, b3], [hand_free, r0], [on-table, b3, t1], [top, b2]]",
                                                       "[[above, b3, b2], [hand_free, r0], [on-table, b2, t1], [top, b3]]"]
     three = replace(few, entries=(replace(few.entries[0], train=3),))
     with pytest.raises(SctError, match="draws in a row repeat problems"):
-        build_dataset(tmp_path / "full", BuildConfig(mix=three, cot="none"))
+        build_dataset(sct, tmp_path / "full", BuildConfig(mix=three, cot="none"))
 
 
-def test_a_folder_keeps_its_build(tmp_path):
-    build_dataset(tmp_path, BuildConfig(mix=small_mix(8), cot="none"))
+def test_a_folder_keeps_its_build(tmp_path, sct):
+    build_dataset(sct, tmp_path, BuildConfig(mix=small_mix(8), cot="none"))
     with pytest.raises(SctError, match="holds a build with other options"):
-        DatasetBuilder(BuildConfig(mix=small_mix(9), cot="none"), tmp_path).build()
+        DatasetBuilder(sct, BuildConfig(mix=small_mix(9), cot="none"), tmp_path).build()
 
 
 def run(*args: str):
@@ -197,15 +197,15 @@ def test_public_names_resolve():
     assert set(sct_data.__all__) == {*sct_data._EXPORTS, "build_dataset"}
 
 
-def test_training_problems_may_repeat_each_other_but_never_a_held_out_one(tmp_path):
+def test_training_problems_may_repeat_each_other_but_never_a_held_out_one(tmp_path, sct):
     # 2-action stacks have two problems: one is held out, so training can only repeat the other
     few = Mix("tiny", (MixEntry("stack2", train=3, held_out=1, suite="bw-hard-stack", max_length=2),), exclude=())
-    result = build_dataset(tmp_path / "repeats", BuildConfig(mix=few, cot="none", repeats=True))
+    result = build_dataset(sct, tmp_path / "repeats", BuildConfig(mix=few, cot="none", repeats=True))
     held = [r["goal"] for r in result.rows if r["split"] == "held_out"]
     train = [r["goal"] for r in result.rows if r["split"] == "train"]
     assert len(held) == 1 and len(train) == 3 and set(train) == set(train[:1]) and held[0] not in train
     with pytest.raises(SctError, match="draws in a row repeat problems"):  # without repeats there is no third
-        build_dataset(tmp_path / "unique", BuildConfig(mix=few, cot="none"))
+        build_dataset(sct, tmp_path / "unique", BuildConfig(mix=few, cot="none"))
 
 
 def test_held_out_tasks_take_their_draws_first():
@@ -219,15 +219,15 @@ def test_held_out_tasks_take_their_draws_first():
     assert sorted(order) == sorted((e.name, i) for e in mix.entries for i in range(e.total))
 
 
-def test_natural_lengths_keep_the_families_share_of_the_held_out_split(tmp_path):
-    from sct_data.domain_mix import single_domain_mix
+def test_natural_lengths_keep_the_families_share_of_the_held_out_split(tmp_path, sct):
+    from sct_data import single_domain_mix
 
-    mix = single_domain_mix("blocksworld", (), "auto", 60, 0.5, (1, 0, 0, 0), 1, 16, 0, 10, "changed",
+    mix = single_domain_mix(sct, domain="blocksworld", n=60, held_out=0.5, weights=(1, 0, 0, 0), max_length=16,
                             suite="bw-small", distribution="natural")
-    rows = build_dataset(tmp_path / "small", BuildConfig(mix=mix, cot="none", suboptimal=0, repeats=True),
+    rows = build_dataset(sct, tmp_path / "small", BuildConfig(mix=mix, cot="none", suboptimal=0, repeats=True),
                          workers=1).rows
     held = Counter(r["family"] for r in rows if r["split"] == "held_out")
     assert sum(held.values()) == 60 and set(held) == {"stack", "unstack", "reorder"} and min(held.values()) >= 10
     assert {r["plan_source"] for r in rows} == {"optimal"} and all(2 <= r["optimal_length"] <= 16 for r in rows)
     with pytest.raises(SctError, match="no suite 'bw-hard-align' draws problems of domain 'blocksworld'"):
-        single_domain_mix("blocksworld", (), "auto", 6, 0.5, (1, 0, 0, 0), 1, 16, 0, 10, "changed", suite="bw-hard-align")
+        single_domain_mix(sct, domain="blocksworld", n=6, suite="bw-hard-align")

@@ -16,7 +16,8 @@ from sct_data import PAPER_MIX, BuildConfig, build_dataset
 BUILD = """
 import sys
 from sct_data import PAPER_MIX, BuildConfig, build_dataset
-build_dataset(sys.argv[1], BuildConfig(mix=PAPER_MIX.scaled(int(sys.argv[2]))), workers=2)
+from sct_sdk import Sct
+build_dataset(Sct(), sys.argv[1], BuildConfig(mix=PAPER_MIX.scaled(int(sys.argv[2]))), workers=2)
 """
 N = 80
 
@@ -32,9 +33,9 @@ def examples_logged(out: Path) -> int:
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory) -> Path:
+def reference(tmp_path_factory, sct) -> Path:
     out = tmp_path_factory.mktemp("reference")
-    build_dataset(out, BuildConfig(mix=PAPER_MIX.scaled(N)), workers=1)
+    build_dataset(sct, out, BuildConfig(mix=PAPER_MIX.scaled(N)), workers=1)
     return out
 
 
@@ -61,7 +62,7 @@ def test_sigkill_then_resume_gives_the_same_dataset(tmp_path, reference):
     assert len({json.loads(r)["id"] for r in rows}) == len(rows)
 
 
-def test_ray_executor_builds_the_same_dataset(tmp_path, reference):
+def test_ray_executor_builds_the_same_dataset(tmp_path, reference, sct):
     pytest.importorskip("ray")
-    build_dataset(tmp_path, BuildConfig(mix=PAPER_MIX.scaled(N)), workers=2, executor="ray")
+    build_dataset(sct, tmp_path, BuildConfig(mix=PAPER_MIX.scaled(N)), workers=2, executor="ray")
     assert (tmp_path / "train.jsonl").read_bytes() == (reference / "train.jsonl").read_bytes()

@@ -32,12 +32,10 @@ def test_sampler_is_registered_and_meets_the_bucket(sct):
 
 
 def test_certified_lengths_equal_fast_downwards_optimum(sct):
-    from sct_fast_downward.planner import FastDownwardPlanner
-
     seed = corpus_task(sct, "blocks", "probBLOCKS-4-1.pddl")
     family = RandomWalkFamily(seed.domain, (seed.problem,), max_length=12, sct=sct)
     rng = random.Random(7)
-    fd = FastDownwardPlanner()
+    fd = sct.planners.get("fast-downward")
     lengths = []
     for target in (2, 6, 10):
         drawn = family.draw(rng, target)

@@ -54,6 +54,8 @@ def test_eval_prints_json_and_writes_every_file(models, tmp_path: Path):
     assert plain.exit_code == 0, plain.output
     assert plain.stdout.strip() == str(tmp_path / "summary.json")
     assert "8 records in" in plain.stderr and "(8 resumed)" in plain.stderr
+    progress = [line.split(" ", 1)[1] for line in plain.stderr.splitlines() if line.startswith("[")]
+    assert progress == ["good: started  0/8", "good  8/8  elapsed 0s", "good: done"]  # a log: plain lines
 
 
 @pytest.mark.parametrize("args, message", [

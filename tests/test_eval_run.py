@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from sct_sdk import Plan, Sct, SctError, UnknownComponentError, create_plugin_manager
+from sct_sdk import Plan, Sct, SctError, UnknownComponentError, create_plugin_manager, hookimpl
 
 from sct_eval import EvalOptions, Method, evaluate
 from sct_eval.table import comparison_table, failure_table
@@ -119,6 +119,30 @@ def oracle_plan(oracle: Oracle, index: int) -> Plan:
     return next(i.plan for i in oracle.by_problem.values() if i.suite == "bw-classic" and i.index == index)
 
 
+class EventLog:
+    """An ``sct_on_event`` listener that keeps every event."""
+
+    def __init__(self):
+        self.events = []
+
+    @hookimpl
+    def sct_on_event(self, event):
+        self.events.append((event.kind, event.stage, event.current, event.total))
+
+
+def test_progress_is_one_event_task_per_run_counting_resumed_records(oracle, tmp_path: Path):
+    sct = scripted_sct(ScriptedModel("m", oracle, mixed))
+    evaluate(sct, ["m"], ["bw-classic"], [Method("direct")], tmp_path, n=2, plots=False)
+    log = EventLog()
+    sct.pm.register(log)
+    evaluate(sct, ["m"], ["bw-classic"], [Method("direct"), Method("prompt-cot")], tmp_path, n=3, plots=False)
+    assert log.events == [
+        ("start", "m", None, 3), ("advance", "m", 2, 3), ("advance", "m", 3, 3), ("finish", "m", None, None),
+        ("start", "m (prompt-cot)", None, 3), *[("advance", "m (prompt-cot)", i, 3) for i in range(4)],
+        ("finish", "m (prompt-cot)", None, None),
+    ]
+
+
 def test_a_rerun_resumes_and_refuses_other_settings(oracle, tmp_path: Path):
     model = ScriptedModel("m", oracle, mixed)
     sct = scripted_sct(model)
@@ -164,12 +188,11 @@ def test_several_models_and_methods_make_one_comparison(oracle, tmp_path: Path):
 
 
 def test_a_suite_folder_gives_the_same_tasks_as_the_suite_name(oracle, tmp_path: Path):
-    from sct_suites import get_suite
     from sct_suites.export import SuiteWriter
 
-    SuiteWriter(get_suite("bw-classic"), tmp_path / "suite", seed=0).build(6)
     model = ScriptedModel("m", oracle, mixed)
     sct = scripted_sct(model)
+    SuiteWriter(sct, sct.suites.get("bw-classic"), tmp_path / "suite", seed=0).build(6)
     by_folder = evaluate(sct, ["m"], [str(tmp_path / "suite")], [Method("direct")], tmp_path / "a", plots=False)
     by_name = evaluate(sct, ["m"], ["bw-classic"], [Method("direct")], tmp_path / "b", n=6, plots=False)
 

@@ -86,6 +86,29 @@ def test_the_plugin_registers_fast_downward(sct):
     assert planner.supports_optimal is True
 
 
+def test_the_driver_gets_the_task_as_the_sct_writes_it(ipc_corpus):
+    import sct_fast_downward.plugin
+    import sct_pddl.plugin
+
+    from sct_sdk import Sct, create_plugin_manager, hookimpl
+
+    class Header:
+        """A wrapper of the PDDL writers of this ``Sct`` only."""
+
+        written: list[str] = []
+
+        @hookimpl(wrapper=True)
+        def sct_write_domain(self, domain):
+            self.written.append(domain.name)
+            return "; written for this Sct\n" + (yield)
+
+    own = Sct(create_plugin_manager(load_entrypoints=False,
+                                    plugins=[Header(), sct_pddl.plugin, sct_fast_downward.plugin]))
+    task = own.load_task(ipc_corpus / BLOCKS, ipc_corpus / "blocks/probBLOCKS-4-1.pddl")
+    assert own.solve(task, planner="fast-downward").solved
+    assert Header.written == ["blocks"]
+
+
 @pytest.mark.parametrize("domain, problem", [
     (BLOCKS, "blocks/probBLOCKS-5-2.pddl"),
     ("gripper/domain.pddl", "gripper/prob01.pddl"),

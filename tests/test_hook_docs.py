@@ -13,6 +13,7 @@ import inspect
 import io
 import json
 import re
+import sys
 import types
 from pathlib import Path
 
@@ -21,7 +22,8 @@ import pluggy
 import pytest
 from click.testing import CliRunner
 
-from sct_sdk import Atom, Condition, Domain, Plan, Problem, Sct, Task, create_plugin_manager, default_sct, hookspecs
+from sct_sdk import Atom, Condition, Domain, Plan, Problem, Sct, Task, create_plugin_manager, default_sct, hookimpl, hookspecs
+from sct_sdk.recipes import Stage
 from sct_sdk.components import DomainSource, LanguageModel, PerceptionBackend, ProblemSampler, RobotBackend
 from sct_sdk.errors import PluginError, SctError, UnknownComponentError
 from sct_sdk.validators import FailureKind
@@ -64,7 +66,8 @@ def load_example(hook: str) -> object:
     blocks = [m["code"] for m in FENCE.finditer(SECTIONS[hook])]
     assert len(blocks) == 1, f"docs/hooks.md: section {hook} needs exactly one python example"
     module = types.ModuleType(f"hooks_md_{hook}")
-    exec(compile(blocks[0], f"docs/hooks.md ({hook})", "exec"), module.__dict__)
+    sys.modules[module.__name__] = module  # as an imported module is (dataclasses look it up)
+    exec(compile(blocks[0], f"docs/hooks.md ({hook})", "exec", dont_inherit=True), module.__dict__)
     return getattr(module, "plugin", module)
 
 
@@ -163,6 +166,19 @@ def exercise_problem_samplers(plugin, ctx):
         assert problem.goal.positive and {a.args[0] for a in problem.goal.positive} <= set(problem.objects)
 
 
+def exercise_suites(plugin, ctx):
+    sct = with_installed(plugin)
+    suite = sct.suites.get("lamps")
+    assert sct.problem_samplers.get("lamps") is suite and "bw-classic" in sct.suites
+    tasks = list(suite.tasks(40, seed=3))
+    assert [t.id for t in tasks] == [f"lamps-{i:04d}" for i in range(40)] and tasks == list(suite.tasks(40, seed=3))
+    assert {t.bucket for t in tasks} == {"0-10", "10-20", "20-30", "30+"}
+    domain = sct.domain_sources.get("lamps").load_domain()
+    for t in suite.with_options(max_length=6).tasks(6, seed=3):  # certified: valid, and as short as A* finds
+        assert sct.validate(Task(domain, t.task.problem), t.task.plan).success
+        assert len(sct.solve(Task(domain, t.task.problem), "astar", optimal=True).plan) == t.length
+
+
 def exercise_planners(plugin, ctx):
     sct = alone(plugin)
     result = sct.solve(Task(Domain("blocks"), Problem("blocks-4-2", "blocks")), planner="reference")
@@ -254,6 +270,30 @@ def exercise_recipes(plugin, ctx):
     assert pipeline.recipe is recipe
 
 
+def exercise_trainers(plugin, ctx):
+    sct = with_installed(plugin)
+    trainer = sct.trainers.get("copy")
+    assert sct.trainers.names() == ["copy", "dpo", "rl", "sft"] and trainer.objectives(sct) == ()
+    model = ctx.tmp_path / "model"
+    model.mkdir()
+    (model / "config.json").write_text("{}")
+    settings = trainer.settings_type(model=str(model), data="rows", output_dir=str(ctx.tmp_path / "out"), steps=3)
+    events = []
+
+    class Listen:
+        @hookimpl
+        def sct_on_event(self, event):
+            events.append((event.kind, event.current, event.total))
+
+    sct.pm.register(Listen())
+    result = trainer.train(settings, sct, sct.progress("train:copy"))
+    assert result.global_step == 3 and (Path(result.model) / "config.json").read_text() == "{}"
+    assert events == [("start", None, None), ("advance", 1, 3), ("advance", 2, 3), ("advance", 3, 3)]
+    assert [s.kind for s in sct.recipes.get("COPY").stages] == ["copy"]
+    with pytest.raises(SctError, match=r"unknown stage kind 'ppo' \(allowed: copy, sft, rl, dpo\)"):
+        Stage("ppo").trainer(sct)
+
+
 def exercise_commands(plugin, ctx):
     cli = click.Group("sct")
     create_plugin_manager(load_entrypoints=False, plugins=[plugin]).hook.sct_register_commands(cli=cli)
@@ -318,6 +358,7 @@ EXERCISES = {
     "sct_startup": exercise_startup,
     "sct_register_domain_sources": exercise_domain_sources,
     "sct_register_problem_samplers": exercise_problem_samplers,
+    "sct_register_suites": exercise_suites,
     "sct_register_planners": exercise_planners,
     "sct_register_validators": exercise_validators,
     "sct_register_cot_writers": exercise_cot_writers,
@@ -328,6 +369,7 @@ EXERCISES = {
     "sct_register_robot_backends": exercise_robot_backends,
     "sct_register_tools": exercise_tools,
     "sct_register_recipes": exercise_recipes,
+    "sct_register_trainers": exercise_trainers,
     "sct_register_commands": exercise_commands,
     "sct_parse_domain": exercise_parse_domain,
     "sct_parse_problem": exercise_parse_problem,

@@ -278,6 +278,32 @@ def test_batch_works_inside_a_running_event_loop():
     assert [r.choices[0].message.content for r in asyncio.run(caller())] == ["ok", "ok"]
 
 
+def test_synchronous_calls_share_one_event_loop(api, capfd):
+    server = api(delay=0.05)
+    model = remote(server)
+    threads = [threading.Thread(target=lambda: [model.chat(USER) for _ in range(2)]) for _ in range(3)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    model.batch([USER, USER])
+    assert len(model.usage.calls) == 8
+    assert "event loop changed" not in capfd.readouterr().err  # litellm's complaint when calls hop loops
+
+
+def test_chat_inside_a_running_event_loop_is_retried_like_any_call(api):
+    import asyncio
+
+    server = api(script=[500])
+    model = remote(server)
+
+    async def handler():  # a server's request handler calling the synchronous API
+        return model.chat(USER)
+
+    assert asyncio.run(handler()).choices[0].message.content == "reply 2"
+    assert model.usage.calls[0].attempts == 2
+
+
 # --- bad input ------------------------------------------------------------------------------
 def test_unknown_provider_is_one_line():
     with pytest.raises(ModelConfigError) as info:

@@ -82,15 +82,14 @@ def test_a_model_directory_records_its_style(tmp_path):
 
 
 @pytest.fixture(scope="module")
-def compact_data(tmp_path_factory):
+def compact_data(tmp_path_factory, sct):
     pytest.importorskip("datasets")
-    from sct_data import BuildConfig, build_dataset
-    from sct_data.domain_mix import single_domain_mix
+    from sct_data import BuildConfig, build_dataset, single_domain_mix
 
     out = tmp_path_factory.mktemp("data") / "compact"
-    mix = single_domain_mix("blocksworld", (), "auto", 16, 0.2, (1, 0, 0, 0), 1, 16, 0, 10, "changed",
+    mix = single_domain_mix(sct, domain="blocksworld", n=16, held_out=0.2, weights=(1, 0, 0, 0), max_length=16,
                             suite="bw-small", distribution="natural")
-    build_dataset(out, BuildConfig(mix=mix, cot="none", prompt_style="compact"), workers=1)
+    build_dataset(sct, out, BuildConfig(mix=mix, cot="none", prompt_style="compact"), workers=1)
     return out
 
 
@@ -120,16 +119,16 @@ def test_the_style_travels_from_the_data_through_sft_into_eval(compact_data, tmp
     assert HFModel(base).prompt_style is None  # built, never trained: no style recorded
     summary = train_sft(SFTSettings(model=str(base), data=str(compact_data), output_dir=str(tmp_path / "sft"),
                                     max_steps=1, per_device_batch_size=2, gradient_accumulation_steps=1))
-    assert summary["prompt_style"] == "compact"
-    assert recorded_prompt_style(summary["model"]) == "compact" and HFModel(summary["model"]).prompt_style == "compact"
+    assert summary.prompt_style == "compact"
+    assert recorded_prompt_style(summary.model) == "compact" and HFModel(summary.model).prompt_style == "compact"
 
-    result = evaluate(Sct(), [summary["model"], str(base)], [str(compact_data)], [Method("direct")], tmp_path / "eval",
+    result = evaluate(Sct(), [summary.model, str(base)], [str(compact_data)], [Method("direct")], tmp_path / "eval",
                       n=2, options=EvalOptions(max_tokens=8, concurrency=1), plots=False,
-                      names={summary["model"]: "base+sft"})
+                      names={summary.model: "base+sft"})
     by_model = {}
     for record in result.records:
         by_model.setdefault(record["model"], []).append(record)
-    assert {r["model_name"] for r in by_model[summary["model"]]} == {"base+sft"}
-    assert result.summary["prompt_styles"] == {summary["model"]: {"style": "compact", "recorded": True},
+    assert {r["model_name"] for r in by_model[summary.model]} == {"base+sft"}
+    assert result.summary["prompt_styles"] == {summary.model: {"style": "compact", "recorded": True},
                                                str(base): {"style": "paper", "recorded": False}}
     assert [run["label"] for run in result.summary["runs"]] == ["base+sft", str(base)]

@@ -296,7 +296,7 @@ def test_real_dataset_rows(sct, tmp_path):
     from sct_data import PAPER_MIX, BuildConfig, build_dataset
 
     rows = build_dataset(
-        tmp_path, BuildConfig(mix=PAPER_MIX.scaled(3), cot="symbolic"), workers=1
+        sct, tmp_path, BuildConfig(mix=PAPER_MIX.scaled(3), cot="symbolic"), workers=1
     ).rows
     completions = [[r["messages"][2]] for r in rows]
     columns = {k: [r[k] for r in rows] for k in rows[0] if k != "messages"}

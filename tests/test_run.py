@@ -14,10 +14,11 @@ pytest.importorskip("trl")
 from click.testing import CliRunner  # noqa: E402
 
 from sct_cli.main import cli  # noqa: E402
-from sct_run.config import RunConfig, load_run_config  # noqa: E402
+from sct_run.config import RunConfig, load_run_config, trainer_settings  # noqa: E402
+from sct_sdk import Sct, create_plugin_manager, hookimpl  # noqa: E402
 from sct_sdk.configs import merge  # noqa: E402
 from sct_sdk.errors import ConfigError, SctError  # noqa: E402
-from sct_train.cli import parse_overrides  # noqa: E402
+from sct_train import parse_overrides  # noqa: E402
 
 #: the embedded default shrunk to seconds: 24 problems, a 1-layer model, a few steps per stage
 TOY = ["data.n=24", "data.held_out=0.2", "data.workers=1", "base_model.hidden_size=32", "base_model.num_layers=1",
@@ -78,10 +79,10 @@ def test_the_report_says_where_the_cpo_cost_and_multiplier_went():
 
     log = [{"step": i, "loss": 0.1, "cpo/cost": cost, "cpo/multiplier": mu, "cpo/cost_limit": 0.25}
            for i, (cost, mu) in enumerate([(2.0, 1.0), (1.0, 1.1), (0.5, 1.12), (0.2, 1.1)], 1)]
-    assert constraint_line({"label": "base+sft+rl-cpo", "log": log}) == (
+    assert constraint_line("base+sft+rl-cpo", log) == (
         "- `base+sft+rl-cpo` constraint: mean cost C per completion 2.00 over the first 1 logged steps, "
         "0.20 over the last 1 (fell; within the limit d = 0.25); multiplier 1.00 -> 1.10 (highest 1.12)")
-    assert constraint_line({"label": "base+sft", "log": [{"step": 1, "loss": 0.3}]}) == ""
+    assert constraint_line("base+sft", [{"step": 1, "loss": 0.3}]) == ""
 
 
 def test_a_second_run_resumes_every_stage(toy_run):
@@ -104,14 +105,17 @@ def test_another_config_in_the_same_folder_is_refused(toy_run):
 
 KILL_IN_SFT = """
 import os, signal, sys
-from sct_sdk import Sct
+from sct_sdk import Sct, create_plugin_manager, hookimpl
 from sct_run.config import load_run_config
 from sct_run.pipeline import Pipeline
-from sct_train.cli import parse_overrides
-def progress(stage, done, total, info):
-    if stage == "train:1-sft" and done == 3:
-        os.kill(os.getpid(), signal.SIGKILL)
-Pipeline(Sct(), load_run_config(None, parse_overrides(tuple(sys.argv[2:]))), sys.argv[1], progress=progress).run()
+from sct_train import parse_overrides
+class Kill:
+    @hookimpl
+    def sct_on_event(self, event):
+        if event.kind == "advance" and event.stage == "train:1-sft" and event.current == 3:
+            os.kill(os.getpid(), signal.SIGKILL)
+sct = Sct(create_plugin_manager(plugins=[Kill()]))
+Pipeline(sct, load_run_config(None, parse_overrides(tuple(sys.argv[2:]))), sys.argv[1]).run()
 """
 
 
@@ -135,23 +139,35 @@ ARMS = [{"label": "plan", "recipe": "SCT_SFT", "cot": "none"},
         {"label": "plan+dpo", "stages": ["sft", "dpo"], "cot": "none"}]
 
 
+class Starts:
+    """The names of the progress tasks that start."""
+
+    def __init__(self):
+        self.names = []
+
+    @hookimpl
+    def sct_on_event(self, event):
+        if event.kind == "start":
+            self.names.append(event.stage)
+
+
 def test_arms_train_side_by_side_on_the_same_problems_and_share_stages(tmp_path):
-    from sct_sdk import Sct
     from sct_run.pipeline import Pipeline
-    from sct_train.rows import load_rows
+    from sct_train import load_rows
 
     overrides = merge(parse_overrides((*TOY, "dpo.limit=3", "dpo.max_steps=1", "dpo.sampling.max_new_tokens=24",
                                        "eval.base=false")), {"arms": ARMS})
-    stages = []
-    report = Pipeline(Sct(), load_run_config(None, overrides), tmp_path / "out",
-                      status=lambda stage, message: stages.append((stage, message))).run()
+    starts = Starts()
+    report = Pipeline(Sct(create_plugin_manager(plugins=[starts])), load_run_config(None, overrides),
+                      tmp_path / "out").run()
     assert [(a["label"], a["model"]) for a in report["arms"]] == [
         ("plan", "none: base+sft"), ("plan+cpo", "none: base+sft+rl-cpo"), ("symbols", "symbol-only: base+sft"),
         ("plan+dpo", "none: base+sft+dpo")]
     assert [m["label"] for m in report["models"]] == ["base", "none: base+sft", "none: base+sft+rl-cpo",
                                                       "symbol-only: base+sft", "none: base+sft+dpo"]
     assert [r["label"] for r in report["results"]] == [m["label"] for m in report["models"]][1:]
-    assert [name for name, message in stages if message == "running"] == [
+    stages = ("domain", "data:", "base", "train:", "eval")
+    assert [name for name in starts.names if name.startswith(stages)] == [
         "domain", "data:none", "data:symbol-only", "base", "train:none/sft", "train:none/sft+rl-cpo",
         "train:symbol-only/sft", "train:none/sft+dpo", "eval"]  # one SFT on plans for three arms
     out = tmp_path / "out"
@@ -172,6 +188,7 @@ def test_arms_train_side_by_side_on_the_same_problems_and_share_stages(tmp_path)
 
 def test_arms_refuse_datasets_that_hold_different_problems(tmp_path):
     from sct_run.pipeline import _same_problems
+    from sct_run.results import DataResult
 
     def dataset(cot, problem):
         folder = tmp_path / cot
@@ -180,7 +197,7 @@ def test_arms_refuse_datasets_that_hold_different_problems(tmp_path):
                                                                   {"role": "assistant", "content": "a"}]}
         for split in ("train", "held_out"):
             (folder / f"{split}.jsonl").write_text(json.dumps(row) + "\n")
-        return {"folder": str(folder)}
+        return DataResult(folder=str(folder), cot=cot, prompt_style="compact", train=1, held_out=1)
 
     _same_problems({"none": dataset("none", "(p1)"), "compact": dataset("compact", "(p1)")})
     with pytest.raises(SctError, match="the datasets of CoT 'none' and 'symbol-only' hold different problems"):
@@ -189,7 +206,9 @@ def test_arms_refuse_datasets_that_hold_different_problems(tmp_path):
 
 @pytest.mark.parametrize("arms, field, message", [
     ([{"label": "a", "stages": ["sft", "ppo"]}], "arms[0].stages", "unknown stage kind 'ppo' (allowed: sft, rl, dpo)"),
-    ([{"label": "a", "stages": ["rl-adam"]}], "arms[0].stages", "an rl stage needs an objective out of cpo, lccs, success"),
+    ([{"label": "a", "stages": ["rl-adam"]}], "arms[0].stages",
+     "a rl stage needs an objective out of cpo, goal_fraction, lccs, success, not 'adam'"),
+    ([{"label": "a", "stages": ["sft-cpo"]}], "arms[0].stages", "a sft stage takes no objective"),
     ([{"label": "a"}, {"label": "a", "cot": "compact"}], "arms", "arm labels repeat: a, a"),
     ([{"label": "a", "cot": "verse"}], "arms[0].cot", "'verse' is not allowed (allowed: symbolic, symbol-only"),
     ([{"label": "a", "recipe": "SCT_PPO"}], None, "unknown recipe 'SCT_PPO'"),
@@ -198,7 +217,6 @@ def test_arms_refuse_datasets_that_hold_different_problems(tmp_path):
      "'Majority-Vote' is evaluated with 'majority-vote'; the run evaluates every arm with 'direct'"),
 ])
 def test_arm_errors_name_the_field(tmp_path, arms, field, message):
-    from sct_sdk import Sct
     from sct_run.pipeline import Pipeline
 
     with pytest.raises(SctError) as info:
@@ -213,9 +231,6 @@ def test_arm_errors_name_the_field(tmp_path, arms, field, message):
     ({"data": {"nn": 3}}, "config field 'data.nn': unknown field (allowed: mix, n, held_out, cot"),
     ({"data": {"cot": "poetry"}}, "config field 'data.cot': 'poetry' is not allowed (allowed: symbolic, symbol-only, compact, llm, none)"),
     ({"data": {"held_out": 0}}, "config field 'data.held_out': 0.0 is not in (0, 1)"),
-    ({"sft": {"learning_rate": "x"}}, "config field 'sft.learning_rate': expected a number, got 'x'"),
-    ({"rl": {"model": "m"}}, "config field 'rl.model': is set by the pipeline; leave it out of the config"),
-    ({"rl": {"num_generations": 3}}, "config field 'rl.num_generations': 3 does not divide the batch"),
     ({"base_model": {"tokenizer": "char"}}, "config field 'base_model.tokenizer': 'char' is not allowed (allowed: word, bpe)"),
     ({"base_model": {"prompt_style": "verse"}},
      "config field 'base_model.prompt_style': 'verse' is not allowed (allowed: paper, compact)"),
@@ -231,6 +246,25 @@ def test_config_errors_name_the_field(overrides, message):
     assert message in str(info.value)
 
 
+@pytest.mark.parametrize("overrides, message", [
+    ({"sft": {"learning_rate": "x"}}, "config field 'sft.learning_rate': expected a number, got 'x'"),
+    ({"rl": {"model": "m"}}, "config field 'rl.model': is set by the pipeline; leave it out of the config"),
+    ({"rl": {"num_generations": 3}}, "config field 'rl.num_generations': 3 does not divide the batch"),
+    ({"rl": {"objective": "ppo"}},
+     "config field 'rl.objective': 'ppo' is not allowed (allowed: cpo, goal_fraction, lccs, success)"),
+    ({"ppo": {"epochs": 1}}, "config field 'ppo': unknown field (allowed: recipe, teacher, domain, data, base_model, "
+                             "eval, arms, or a table of a trainer kind: sft, rl, dpo)"),
+])
+def test_trainer_tables_are_checked_against_the_registered_trainers_before_any_work(sct, tmp_path, overrides, message):
+    from sct_run.pipeline import Pipeline
+
+    config = load_run_config(None, overrides)  # a table is a trainer's: checked with the trainers
+    with pytest.raises(ConfigError) as info:
+        Pipeline(sct, config, tmp_path / "out")
+    assert message in str(info.value)
+    assert not (tmp_path / "out").exists()
+
+
 def test_config_file_errors_start_with_the_file(tmp_path):
     config = tmp_path / "run.toml"
     config.write_text('recipe = "SCT"\n[sft]\nepochs = "many"\n')
@@ -239,7 +273,9 @@ def test_config_file_errors_start_with_the_file(tmp_path):
     assert result.stderr.strip() == f"error: {config}: config field 'sft.epochs': expected a number, got 'many'"
     config.write_text('[sft]\nepochs = 1\n')
     loaded = load_run_config(str(config))
-    assert loaded.sft == {"epochs": 1} and loaded.trainer("sft", "m", "d", "o").learning_rate == 1e-5  # the paper's
+    settings = trainer_settings(loaded, Sct())["sft"]
+    assert loaded.trainers == {"sft": {"epochs": 1}} and settings.learning_rate == 1e-5  # the paper's
+    assert (settings.epochs, settings.model, settings.output_dir) == (1.0, "", "")  # the pipeline sets model, ...
 
 
 def test_recipe_problems_are_reported_before_any_work(tmp_path):
@@ -254,11 +290,12 @@ def test_recipe_problems_are_reported_before_any_work(tmp_path):
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
 
 
-def test_embedded_default_is_the_cpu_scale_sct_recipe():
+def test_embedded_default_is_the_cpu_scale_sct_recipe(sct):
     config = load_run_config(None)
     assert isinstance(config, RunConfig) and config.recipe == "SCT" and config.data.cot == "none"
     assert config.domain.name == "blocksworld" and config.base_model.path is None
-    assert config.trainer("rl", "m", "d", "o").objective == "cpo"
+    settings = trainer_settings(config, sct)
+    assert settings["rl"].objective == "cpo" and settings["sft"].max_steps == 2200 and settings["dpo"].limit == 200
     # issue 9: 3-5 blocks like bw-classic's families, at least 200 held out, evaluated on bw-classic too
     assert (config.data.suite, config.data.lengths, config.data.held_out_count) == ("bw-small", "natural", 316)
     assert config.eval.n >= 200 and config.eval.suites == ("bw-classic",)
@@ -270,13 +307,21 @@ def test_embedded_default_is_the_cpu_scale_sct_recipe():
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
 
-def test_configs_folder_holds_the_embedded_default_and_loadable_paper_configs():
-    assert load_run_config(str(CONFIGS / "run-default.toml")) == load_run_config(None)
+def test_show_default_prints_the_embedded_default(tmp_path):
+    result = CliRunner().invoke(cli, ["run", "--show-default"])
+    assert result.exit_code == 0 and result.stdout.startswith("# The embedded default of `sct run`")
+    shown = tmp_path / "shown.toml"
+    shown.write_text(result.stdout)
+    assert load_run_config(str(shown)) == load_run_config(None)
+
+
+def test_configs_folder_holds_loadable_paper_configs(sct):
     paper = load_run_config(str(CONFIGS / "run-paper.toml"))
     assert paper.data.mix == "paper" and paper.base_model.path == "Qwen/Qwen3-4B"
-    sft = paper.trainer("sft", "m", "d", "o")
+    settings = trainer_settings(paper, sct)
+    sft = settings["sft"]
     assert (sft.epochs, sft.learning_rate, sft.per_device_batch_size, sft.gradient_accumulation_steps) == (5, 1e-5, 2, 2)
-    rl = paper.trainer("rl", "m", "d", "o")
+    rl = settings["rl"]
     assert (rl.learning_rate, rl.beta, rl.cost_limit, rl.sampling.temperature) == (1e-6, 0.1, 0.25, 0.6)
     claims = load_run_config(str(CONFIGS / "run-claims.toml"))
     assert [(a.label, a.cot) for a in claims.arms] == [("plan-only", "none"), ("symbol-only", "symbol-only"),
@@ -304,13 +349,13 @@ def test_recipe_list_through_python_m_sct_cli():
     assert recipes["Majority-Vote"]["stages"] == [] and recipes["Majority-Vote"]["method"] == "majority-vote"
 
 
-def test_recipe_and_stage_values_are_checked():
+def test_recipe_and_stage_values_are_checked(sct):
     from sct_sdk.recipes import Recipe, Stage
 
-    with pytest.raises(SctError, match="an rl stage needs an objective out of cpo, lccs, success, not 'ppo'"):
-        Stage("rl", "ppo")
+    with pytest.raises(SctError, match="a rl stage needs an objective out of cpo, goal_fraction, lccs, success, not 'ppo'"):
+        Stage("rl", "ppo").trainer(sct)
     with pytest.raises(SctError, match="unknown stage kind 'rlhf' \\(allowed: sft, rl, dpo\\)"):
-        Stage("rlhf")
+        Stage("rlhf").trainer(sct)
     with pytest.raises(SctError, match="an sft stage needs training data"):
         Recipe("x", "y", stages=(Stage("sft"),))
     with pytest.raises(SctError, match="cot_author goes with cot='llm' only"):
@@ -321,7 +366,6 @@ def test_an_induced_domain_runs_through_the_whole_pipeline(tmp_path):
     """With domain.induce_model set, the model's domain (here a scripted reply) is induced,
     training problems are random walks from the demonstrated tasks, and the rows carry the
     domain so that rewards and evaluation need no built-in domain."""
-    from sct_sdk import Sct, create_plugin_manager, hookimpl
     from sct_run.pipeline import Pipeline
 
     from .test_induce import BLOCKS, ScriptedModel, demonstrations, fenced
@@ -351,7 +395,6 @@ def test_an_induced_domain_runs_through_the_whole_pipeline(tmp_path):
 
 
 def test_distillation_recipes_choose_who_writes_the_cot(tmp_path):
-    from sct_sdk import Sct
     from sct_run.pipeline import Pipeline
 
     sct = Sct()
@@ -369,16 +412,15 @@ def test_distillation_recipes_choose_who_writes_the_cot(tmp_path):
 
 def test_the_paper_mix_as_training_data(tmp_path):
     from sct_eval import load_tasks
-    from sct_sdk import Sct
     from sct_run.pipeline import Pipeline
 
     sct = Sct()
     pipeline = Pipeline(sct, load_run_config(None, {"data": {"mix": "paper", "n": 30, "workers": 1}}), tmp_path)
     data = pipeline._data(pipeline._domain(), "none", single=True)
-    assert (data["train"], data["cot"]) == (30, "none")
+    assert (data.train, data.cot) == (30, "none")
     # 30 = 16 hard + 10 reorder + 4 align (largest remainder); held out at each entry's own ratio
-    assert data["held_out"] == round(16 * 340 / 3048) + round(10 * 227 / 2038) + round(4 * 80 / 719) == 3
-    suites = [t.suite for t in load_tasks(sct, data["folder"])]
+    assert data.held_out == round(16 * 340 / 3048) + round(10 * 227 / 2038) + round(4 * 80 / 719) == 3
+    suites = [t.suite for t in load_tasks(sct, data.folder)]
     assert sorted(suites) == ["hard", "hard", "reorder"]
 
 

@@ -11,9 +11,10 @@ from click.testing import CliRunner
 
 from sct_cli.main import cli
 from sct_pddl.plan_formats import read_state_list
+from sct_sdk import default_sct
 from sct_sdk.errors import SctError
 from sct_suites import build_suite, get_suite
-from sct_suites.catalog import SUITES
+from sct_suites.catalog import SUITES, domain_text
 from sct_suites.export import SuiteWriter, list_term
 from sct_suites.vocabulary import (
     FACTORY_FURNITURE, FACTORY_OBJECTS, HOUSEHOLD_FURNITURE, HOUSEHOLD_OBJECTS, LAB_FURNITURE, LAB_OBJECTS, pddl_name,
@@ -31,7 +32,7 @@ def build(tmp_path: Path, name: str, n: int, seed: int = 0, sub: str = "out", **
     if options:
         suite = suite.with_options(**options)
     out = tmp_path / sub
-    SuiteWriter(suite, out, seed).build(n)
+    SuiteWriter(default_sct(), suite, out, seed).build(n)
     return out
 
 
@@ -51,7 +52,9 @@ def test_vocabularies_are_the_papers_lists():
 def test_plugin_registers_domains_suites_and_the_command(sct):
     assert {"blocksworld", "blocksworld-align", "reorganize-room", "machine-parts-assembly",
             "prepare-experiment"} <= set(sct.domain_sources.names())
-    assert set(SUITE_NAMES) <= set(sct.problem_samplers.names())
+    assert set(SUITE_NAMES) <= set(sct.suites.names()) and set(SUITE_NAMES) <= set(sct.problem_samplers.names())
+    assert all(sct.domain_sources.get(name).text() == domain_text(f"{name}.pddl") for name in sct.domain_sources.names()
+               if name in {f.removesuffix(".pddl") for s in SUITES for f in s.domain_files})
     align = sct.domain_sources.get("blocksworld-align").load_domain()
     assert set(align.actions) == {"pick-up", "put-down", "stack", "unstack", "rotate"}
     assert [p.name for p in align.actions["rotate"].parameters] == ["?b1", "?b2", "?t1", "?r1"]
@@ -160,13 +163,13 @@ def test_resume_after_a_crash_gives_the_same_files(tmp_path):
     out = build(tmp_path, "bw-align", 4, sub="resumed")
     with open(out / "suite.jsonl", "ab") as f:
         f.write(b'{"id": "bw-align-0004", "ind')  # a record cut short by a crash
-    report = SuiteWriter(get_suite("bw-align"), out, 0).build(6)
+    report = SuiteWriter(default_sct(), get_suite("bw-align"), out, 0).build(6)
     assert report.reused == 4 and len(report.rows) == 6
     assert (out / "suite.jsonl").read_bytes() == (fresh / "suite.jsonl").read_bytes()
     with pytest.raises(SctError, match="already holds 6 tasks of this build; ask for --n 6 or more"):
-        SuiteWriter(get_suite("bw-align"), out, 0).build(5)
+        SuiteWriter(default_sct(), get_suite("bw-align"), out, 0).build(5)
     with pytest.raises(SctError, match="holds another build \\(bw-align, seed 0"):
-        SuiteWriter(get_suite("bw-align"), out, seed=9).build(6)
+        SuiteWriter(default_sct(), get_suite("bw-align"), out, seed=9).build(6)
 
 
 # --- CLI -----------------------------------------------------------------------------------------

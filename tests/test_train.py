@@ -117,15 +117,16 @@ def test_sft_loss_is_on_the_assistant_turn_only(base_model, plan_data, tmp_path)
 def test_sft_writes_a_trained_model_and_its_summary(sft_run, base_model):
     settings, summary = sft_run
     out = Path(settings.output_dir)
-    assert summary["model"] == str(out / "final") and summary["global_step"] == 3
+    assert summary.model == str(out / "final") and summary.global_step == 3
+    assert summary.prompt_style == load_rows(settings.data)[0]["prompt_style"] == "paper"
     assert json.loads((out / "train.json").read_text())["global_step"] == 3
     before, after = _weights(base_model), _weights(out / "final")
     assert before.keys() == after.keys()
     assert any(not torch.equal(before[k], after[k]) for k in before)
-    assert summary["throughput"]["tokens"] > 0 and summary["throughput"]["tokens_per_second"] > 0
-    assert [e["step"] for e in summary["log"] if "loss" in e] == [1, 2, 3]
+    assert summary.throughput["tokens"] > 0 and summary.throughput["tokens_per_second"] > 0
+    assert [e["step"] for e in summary.log if "loss" in e] == [1, 2, 3]
     # a finished stage is not repeated
-    assert train_sft(settings)["log"] == summary["log"]
+    assert train_sft(settings) == summary
     from transformers import AutoModelForCausalLM, AutoTokenizer
 
     model = AutoModelForCausalLM.from_pretrained(out / "final")
@@ -136,19 +137,27 @@ def test_sft_with_lora_saves_the_adapter_and_a_merged_model(base_model, plan_dat
     settings = small(SFTSettings, base_model, plan_data, tmp_path / "lora", lora=LoraSettings(r=4, alpha=8))
     summary = train_sft(settings)
     assert (tmp_path / "lora" / "adapter" / "adapter_config.json").is_file()
-    merged = _weights(summary["model"])
+    merged = _weights(summary.model)
     assert merged.keys() == _weights(base_model).keys()  # a plain model: no lora_A / lora_B tensors
 
 
-KILL_AT_STEP_3 = """
+#: a listener that kills the process when a progress event reports step N
+KILLER = """
 import os, signal, sys
+from sct_sdk import Sct, create_plugin_manager, hookimpl
+class Kill:
+    @hookimpl
+    def sct_on_event(self, event):
+        if event.kind == "advance" and event.current == STEP:
+            os.kill(os.getpid(), signal.SIGKILL)
+sct = Sct(create_plugin_manager(plugins=[Kill()]))
+"""
+
+KILL_AT_STEP_3 = KILLER.replace("STEP", "3") + """
 from sct_train.settings import SFTSettings
 from sct_train.sft import train_sft
-def progress(step, total, logs):
-    if step == 3:
-        os.kill(os.getpid(), signal.SIGKILL)
 train_sft(SFTSettings(model=sys.argv[1], data=sys.argv[2], output_dir=sys.argv[3], max_steps=5, save_steps=2,
-                      logging_steps=1, learning_rate=1e-3), progress=progress)
+                      logging_steps=1, learning_rate=1e-3), sct.progress("sft"))
 """
 
 
@@ -160,9 +169,9 @@ def test_sft_killed_mid_run_resumes_from_its_checkpoint(base_model, plan_data, t
     assert (out / "checkpoint-2" / "trainer_state.json").is_file() and not (out / "train.json").exists()
     summary = train_sft(SFTSettings(model=base_model, data=str(plan_data), output_dir=str(out), max_steps=5,
                                     save_steps=2, logging_steps=1, learning_rate=1e-3))
-    assert summary["resumed_from"] == "checkpoint-2" and summary["global_step"] == 5
-    assert summary["throughput"]["steps"] == 3
-    assert [e["step"] for e in summary["log"] if "loss" in e] == [1, 2, 3, 4, 5]
+    assert summary.resumed_from == "checkpoint-2" and summary.global_step == 5
+    assert summary.throughput["steps"] == 3
+    assert [e["step"] for e in summary.log if "loss" in e] == [1, 2, 3, 4, 5]
 
 
 def test_dual_ascent_follows_the_measured_cost(tmp_path):
@@ -184,35 +193,37 @@ def test_dual_ascent_follows_the_measured_cost(tmp_path):
     assert len((tmp_path / "dual.jsonl").read_text().splitlines()) == 1
 
 
-def test_cpo_logs_reward_cost_multiplier_and_kl(sft_run, plan_data, tmp_path):
+def test_cpo_logs_reward_cost_multiplier_and_kl(sct, sft_run, plan_data, tmp_path):
     _, sft = sft_run
-    settings = small(RLSettings, sft["model"], plan_data, tmp_path / "rl", learning_rate=1e-4, multiplier_lr=0.1,
+    settings = small(RLSettings, sft.model, plan_data, tmp_path / "rl", learning_rate=1e-4, multiplier_lr=0.1,
                      sampling=SamplingSettings(max_new_tokens=24))
-    summary = train_rl(settings)
+    summary = train_rl(settings, sct)
     steps = [json.loads(line) for line in (tmp_path / "rl" / DUAL_LOG).read_text().splitlines()]
     assert [s["step"] for s in steps] == [1, 2]
     multiplier = 1.0
     for s in steps:  # mu <- max(0, mu + eta (C - d)), from the cost each step measured
         multiplier = max(0.0, multiplier + 0.1 * (s["cost"] - 0.25))
         assert s["multiplier"] == pytest.approx(multiplier)
-    logged = [e for e in summary["log"] if "loss" in e]
+    logged = [e for e in summary.log if "loss" in e]
     assert len(logged) == 2
     for entry, s in zip(logged, steps):
         assert entry["cpo/multiplier"] == pytest.approx(s["multiplier"]) and entry["cpo/cost_limit"] == 0.25
         assert entry["cpo/cost"] == pytest.approx(s["cost"])
         assert entry["rewards/constraint_cost/mean"] == pytest.approx(s["cost"])
         assert "kl" in entry and "rewards/goal_fraction_reward/mean" in entry
-    assert summary["objective"] == "cpo" and Path(summary["model"], "config.json").is_file()
+    assert summary.extra["objective"] == "cpo" and Path(summary.model, "config.json").is_file()
+    assert summary.dual_log == str(tmp_path / "rl" / DUAL_LOG)
+    assert json.loads((tmp_path / "rl" / "train.json").read_text())["dual_log"] == summary.dual_log
 
 
-def test_lccs_objective_uses_the_lccs_reward(sft_run, plan_data, tmp_path):
+def test_lccs_objective_uses_the_lccs_reward(sct, sft_run, plan_data, tmp_path):
     _, sft = sft_run
-    settings = small(RLSettings, sft["model"], plan_data, tmp_path / "lccs", objective="lccs", max_steps=1,
+    settings = small(RLSettings, sft.model, plan_data, tmp_path / "lccs", objective="lccs", max_steps=1,
                      sampling=SamplingSettings(max_new_tokens=16))
-    summary = train_rl(settings)
-    logged = [e for e in summary["log"] if "loss" in e]
+    summary = train_rl(settings, sct)
+    logged = [e for e in summary.log if "loss" in e]
     assert "rewards/lccs_reward/mean" in logged[0] and "cpo/multiplier" not in logged[0]
-    assert not (tmp_path / "lccs" / DUAL_LOG).exists()
+    assert not (tmp_path / "lccs" / DUAL_LOG).exists() and summary.dual_log is None
 
 
 def test_dpo_pairs_a_validated_with_a_failed_sample(sct, plan_data):
@@ -230,19 +241,19 @@ def test_dpo_pairs_a_validated_with_a_failed_sample(sct, plan_data):
     assert _pair(rewards, row, [good, good]) == {"samples": 2, "succeeded": 2, "pair": None}
 
 
-def test_dpo_mines_pairs_once_and_trains(sft_run, plan_data, tmp_path):
+def test_dpo_mines_pairs_once_and_trains(sct, sft_run, plan_data, tmp_path):
     _, sft = sft_run
-    settings = small(DPOSettings, sft["model"], plan_data, tmp_path / "dpo", limit=3, max_steps=1,
+    settings = small(DPOSettings, sft.model, plan_data, tmp_path / "dpo", limit=3, max_steps=1,
                      samples_per_prompt=2, per_device_batch_size=2, gradient_accumulation_steps=1,
                      sampling=SamplingSettings(max_new_tokens=24))
-    summary = train_dpo(settings)
+    summary = train_dpo(settings, sct)
     records = [json.loads(line) for line in (tmp_path / "dpo" / PAIRS).read_text().splitlines()]
     assert len(records) == 3 and {r["samples"] for r in records} == {2}
-    assert summary["pairs"] == sum(r["pair"] is not None for r in records) > 0
-    assert "rewards/margins" in [e for e in summary["log"] if "loss" in e][0]
+    assert summary.extra["pairs"] == sum(r["pair"] is not None for r in records) > 0
+    assert "rewards/margins" in [e for e in summary.log if "loss" in e][0]
     # mining resumes from pairs.jsonl: a second run of a changed training adds no records
     (tmp_path / "dpo" / "train.json").unlink()
-    train_dpo(replace(settings, max_steps=2))
+    train_dpo(replace(settings, max_steps=2), sct)
     assert len((tmp_path / "dpo" / PAIRS).read_text().splitlines()) == 3
 
 
@@ -263,7 +274,7 @@ def test_cli_train_sft_with_overrides_and_errors(base_model, plan_data, tmp_path
     bad = runner.invoke(cli, ["train", "rl", "--config", str(config), "--set", "objective=ppo"])
     assert bad.exit_code == 2
     assert bad.stderr.strip() == (f"error: {config}: config field 'objective': 'ppo' is not allowed "
-                                  "(allowed: cpo, lccs, success)")
+                                  "(allowed: cpo, goal_fraction, lccs, success)")
     typo = runner.invoke(cli, ["train", "sft", "--config", str(config), "--set", "sampling.top_p=2"])
     assert typo.exit_code == 2 and "config field 'sampling': unknown field" in typo.stderr
     assert "Traceback" not in bad.output + typo.output
@@ -290,32 +301,28 @@ def test_reward_columns_are_required_for_rl(base_model, tmp_path):
         train_rl(RLSettings(model=base_model, data=str(rows), output_dir=str(tmp_path / "rl")), Sct())
 
 
-KILL_RL_AT_STEP_2 = """
-import os, signal, sys
+KILL_RL_AT_STEP_2 = KILLER.replace("STEP", "2") + """
 from sct_train.settings import RLSettings, SamplingSettings
 from sct_train.rl import train_rl
-def progress(step, total, logs):
-    if step == 2:
-        os.kill(os.getpid(), signal.SIGKILL)
 train_rl(RLSettings(model=sys.argv[1], data=sys.argv[2], output_dir=sys.argv[3], max_steps=3, save_steps=1,
                     logging_steps=1, learning_rate=1e-4, multiplier_lr=0.1,
-                    sampling=SamplingSettings(max_new_tokens=16)), progress=progress)
+                    sampling=SamplingSettings(max_new_tokens=16)), sct, sct.progress("rl"))
 """
 
 
-def test_cpo_killed_mid_run_resumes_with_its_multiplier(sft_run, plan_data, tmp_path):
+def test_cpo_killed_mid_run_resumes_with_its_multiplier(sct, sft_run, plan_data, tmp_path):
     _, sft = sft_run
     out = tmp_path / "rl-killed"
-    done = subprocess.run([sys.executable, "-c", KILL_RL_AT_STEP_2, sft["model"], str(plan_data), str(out)],
+    done = subprocess.run([sys.executable, "-c", KILL_RL_AT_STEP_2, sft.model, str(plan_data), str(out)],
                           capture_output=True, text=True)
     assert done.returncode == -9, done.stderr[-2000:]
     before = [json.loads(line) for line in (out / DUAL_LOG).read_text().splitlines()]
     assert [e["step"] for e in before] == [1, 2]  # step 2 was logged, its checkpoint never written
     assert not (out / "checkpoint-2").exists()
-    summary = train_rl(RLSettings(model=sft["model"], data=str(plan_data), output_dir=str(out), max_steps=3,
+    summary = train_rl(RLSettings(model=sft.model, data=str(plan_data), output_dir=str(out), max_steps=3,
                                   save_steps=1, logging_steps=1, learning_rate=1e-4, multiplier_lr=0.1,
-                                  sampling=SamplingSettings(max_new_tokens=16)))
-    assert summary["resumed_from"] == "checkpoint-1" and summary["global_step"] == 3
+                                  sampling=SamplingSettings(max_new_tokens=16)), sct)
+    assert summary.resumed_from == "checkpoint-1" and summary.global_step == 3
     after = [json.loads(line) for line in (out / DUAL_LOG).read_text().splitlines()]
     assert [e["step"] for e in after] == [1, 2, 3] and after[0] == before[0]
     multiplier = before[0]["multiplier"]  # the resumed run continues from step 1's multiplier

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from sct_sdk.metrics import goal_fraction, progress_score
 from sct_sdk.model import ActionSchema, Atom, Condition, Domain, Parameter, Plan, PredicateDef, Problem, Step, Task
 from sct_sdk.validators import FailureKind
-from sct_validator import PlanValidator, SctValidator
+from sct_validator import ForcedReplay, PlanValidator, SctValidator
 
 
 def A(predicate: str, *args: str) -> Atom:
@@ -167,6 +167,21 @@ def test_action_costs_from_numbers_and_function_terms():
 
 def test_cost_counts_executed_steps_only():
     assert validate([("stay", "r1", "hall"), ("fly",), ("stay", "r1", "hall")]).cost == 1.0
+
+
+def test_forced_replay_judges_every_step_against_the_intended_state(sct):
+    plan = Plan.of([
+        ("pick", "r1", "b1", "kitchen"),  # not in the kitchen: violated, carried out anyway
+        ("fly",),  # no such action: outside the domain, skipped
+        ("move", "r1", "hall", "kitchen"),  # applicable
+        ("pick", "r1", "b1", "kitchen"),  # the forced first pick took the ball: violated
+        ("move", "r1", "kitchen", "kitchen"),  # ?from = ?to: violated
+        ("move", "r1", "lab"),  # wrong arity: outside
+    ])
+    assert validate(plan).executed == 0
+    assert PlanValidator(TASK).replay(plan) == ForcedReplay(steps=6, violated=3, outside=2)
+    assert sct.validators.get("sct").replay(TASK, plan) == ForcedReplay(steps=6, violated=3, outside=2)
+    assert PlanValidator(TASK).replay(FETCH) == ForcedReplay(steps=3, violated=0, outside=0)
 
 
 def test_registered_validator_compiles_each_task_once(sct):

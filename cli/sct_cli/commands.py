@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import json
 import sys
-from pathlib import Path
 
 import click
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import read_text
 from sct_sdk.planners import SearchResult, SolveStatus
 from sct_sdk.validators import ValidationResult
 
@@ -29,12 +29,8 @@ def _sct():
 
 
 def _read_text(path: str) -> str:
-    if path == "-":
-        return sys.stdin.read()
-    try:
-        return Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
+    """The text of ``path`` (``-``: standard input); bytes that are not UTF-8 become U+FFFD."""
+    return sys.stdin.read() if path == "-" else read_text(path, errors="replace")
 
 
 def _emit_json(data: object) -> None:

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Iterable
 
 from sct_sdk.errors import SctError
 from sct_sdk.model import Atom, State, Step, Task
 from sct_sdk.planners import SearchTrace, TraceStep
+
+if TYPE_CHECKING:
+    from sct_sdk.grounding import CompiledTask, SuccessorGenerator
 
 
 @dataclass(frozen=True)
@@ -52,22 +56,20 @@ def ground(task: Task, step: Step) -> GroundStep:
     )
 
 
-def plan_trace(task: Task, steps: tuple[Step, ...]) -> SearchTrace:
-    """The states a plan visits and, per state, the other applicable actions (no search: no
-    heuristic values and no dead ends)."""
-    from sct_sdk.grounding import SuccessorGenerator, compile_task
+def plan_trace(compiled: CompiledTask, plan: Iterable[Step],
+               successors: SuccessorGenerator | None = None) -> SearchTrace:
+    """The states ``plan`` visits from ``compiled.init`` (``compiled`` is a ``compile_task``
+    result) and, per state, the other applicable actions (no search: no heuristic values, no
+    dead ends).  ``successors`` is ``compiled``'s generator when the caller keeps one."""
+    from sct_sdk.grounding import SuccessorGenerator
 
-    compiled = compile_task(task)
-    successors = SuccessorGenerator(compiled)
-    state: State = frozenset(task.problem.init)
-    out = []
-    for index, step in enumerate(steps):
-        action = ground(task, step)
-        if not action.applicable(state):
-            missing = ", ".join(str(a) for a, _ in action.unsatisfied(state))
-            raise SctError(f"step {index + 1} {step} is not applicable: {missing} does not hold as required")
-        bits = compiled.from_atoms(state)
-        others = tuple(compiled.steps[o] for o in successors.applicable(bits) if compiled.steps[o] != action.step)
-        out.append(TraceStep(state, action.step, others))
-        state = action.apply(state)
-    return SearchTrace(tuple(out), state)
+    successors = successors or SuccessorGenerator(compiled)
+    state, out = compiled.init, []
+    for index, step in enumerate(plan):
+        op = compiled.operator(step)
+        if op is None or not compiled.applicable(op, state):
+            raise SctError(f"step {index + 1} {step} of the plan is not applicable")
+        others = tuple(compiled.steps[o] for o in successors.applicable(state) if o != op)
+        out.append(TraceStep(compiled.to_state(state), step, others))
+        state = compiled.apply(op, state)
+    return SearchTrace(tuple(out), compiled.to_state(state))

@@ -27,9 +27,9 @@ from sct_sdk.prompts import (
     extract_reason,
     format_plan,
 )
+from sct_sdk.replies import reply_texts
 
 from .paraphrase import paraphrase_problem
-from .replies import reply_texts
 
 if TYPE_CHECKING:
     from sct_sdk.host import Sct
@@ -71,8 +71,8 @@ class LlmCotResult:
 
 @dataclass(frozen=True)
 class LlmCotWriter:
-    """Configure with a model (a registered name or a ``LanguageModel``) and, for names and
-    validation, the ``Sct`` instance to use (default: the process-wide one)."""
+    """Configure with a model (a registered name or a ``LanguageModel``) and the ``Sct`` it works
+    for (it resolves model names, reads and validates the plans)."""
 
     name: str = "llm"
     model: str | LanguageModel | None = None
@@ -85,7 +85,7 @@ class LlmCotWriter:
     #: provided" but prints none; this text is appended to the system prompt under ``### EXAMPLE ###``.
     example: str | None = None
     options: dict = field(default_factory=lambda: dict(DEFAULT_OPTIONS), compare=False)
-    sct: "Sct | None" = field(default=None, compare=False, repr=False)
+    sct: "Sct" = field(kw_only=True, compare=False, repr=False)
 
     def write(self, task: Task, plan: Plan, trace: SearchTrace | None = None) -> str:
         return self.generate(task, plan).text
@@ -94,7 +94,7 @@ class LlmCotWriter:
         """Sample, check and vote; raises :class:`CotRejectedError` when no sample is acceptable."""
         if self.samples < 1:
             raise ConfigError("samples", f"must be at least 1, got {self.samples}")
-        sct = self._sct()
+        sct = self.sct
         model = self._model(sct)
         setting = paraphrase_problem(task, self.seed, model if self.paraphrase else None, **self.options)
         setting += f"\n\nPredicates: {describe_predicates(task.domain)}\nActions: {describe_actions(task.domain)}"
@@ -106,13 +106,6 @@ class LlmCotWriter:
             replies.extend(reply_texts(model.chat(messages, **self.options)))
         samples = tuple(self._judge(i, r, task, sct) for i, r in enumerate(replies[: self.samples]))
         return _vote(samples)
-
-    def _sct(self) -> "Sct":
-        if self.sct is not None:
-            return self.sct
-        from sct_sdk.host import default_sct
-
-        return default_sct()
 
     def _model(self, sct: "Sct") -> LanguageModel:
         if self.model is None:

@@ -12,9 +12,9 @@ from typing import Any
 from sct_sdk.components import LanguageModel
 from sct_sdk.model import ROOT_TYPE, Task
 from sct_sdk.prompts import chat
+from sct_sdk.replies import reply_texts
 
 from .phrasing import problem_rng
-from .replies import reply_texts
 from .text import join
 
 SETTING_TEMPLATES = (

@@ -12,8 +12,8 @@ from .symbolic import SymbolicCotWriter
 
 
 @hookimpl
-def sct_register_cot_writers(register):
+def sct_register_cot_writers(sct, register):
     register(SymbolicCotWriter())
     register(SymbolOnlyCotWriter())
     register(CompactCotWriter())
-    register(LlmCotWriter())
+    register(LlmCotWriter(sct=sct))

@@ -46,7 +46,9 @@ class PlanStory:
         """The planner's trace, else one computed from the plan (alternatives, no dead ends)."""
         if self.given_trace is not None:
             return self.given_trace
-        return plan_trace(self.task, tuple(s.step for s in self.steps))
+        from sct_sdk.grounding import compile_task
+
+        return plan_trace(compile_task(self.task), [s.step for s in self.steps])
 
     @property
     def goal(self) -> Condition:

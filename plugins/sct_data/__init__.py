@@ -12,20 +12,25 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 _EXPORTS = {
-    "BuildConfig": "config", "BuildResult": "builder", "DatasetBuilder": "builder", "Mix": "mix",
-    "MixEntry": "mix", "PAPER_MIX": "mix", "RandomWalkFamily": "walk", "RandomWalkSampler": "walk",
-    "WalkSource": "mix", "load_dataset": "output", "problem_key": "problems",
+    "BuildConfig": "config", "BuildResult": "builder", "COT_CHOICES": "config", "DatasetBuilder": "builder",
+    "Mix": "mix", "MixEntry": "mix", "PAPER_MIX": "mix", "RandomWalkFamily": "walk", "RandomWalkSampler": "walk",
+    "WalkSource": "mix", "domain_text_of": "domain_mix", "held_out_for": "mix", "load_dataset": "output",
+    "problem_key": "problems", "single_domain_mix": "domain_mix",
 }
 
 __all__ = [
-    "PAPER_MIX", "BuildConfig", "BuildResult", "DatasetBuilder", "Mix", "MixEntry", "RandomWalkFamily",
-    "RandomWalkSampler", "WalkSource", "build_dataset", "load_dataset", "problem_key",
+    "COT_CHOICES", "PAPER_MIX", "BuildConfig", "BuildResult", "DatasetBuilder", "Mix", "MixEntry", "RandomWalkFamily",
+    "RandomWalkSampler", "WalkSource", "build_dataset", "domain_text_of", "held_out_for", "load_dataset",
+    "problem_key", "single_domain_mix",
 ]
 
 if TYPE_CHECKING:
+    from sct_sdk import Sct
+
     from .builder import BuildResult, DatasetBuilder
-    from .config import BuildConfig
-    from .mix import PAPER_MIX, Mix, MixEntry, WalkSource
+    from .config import COT_CHOICES, BuildConfig
+    from .domain_mix import domain_text_of, single_domain_mix
+    from .mix import PAPER_MIX, Mix, MixEntry, WalkSource, held_out_for
     from .output import load_dataset
     from .problems import problem_key
     from .walk import RandomWalkFamily, RandomWalkSampler
@@ -37,16 +42,19 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'sct_data' has no attribute '{name}'")
 
 
-def build_dataset(out, config: BuildConfig | None = None, workers: int | None = 1, executor: str = "process",
-                  progress=None) -> BuildResult:
-    """Build ``config`` (default: the paper's mix with symbolic CoT) into folder ``out`` with
-    ``workers`` worker processes (or Ray tasks with ``executor="ray"``)."""
+def build_dataset(sct: "Sct", out, config: "BuildConfig | None" = None, *, workers: int | None = 1,
+                  executor: str = "process") -> "BuildResult":
+    """Build ``config`` (default: the paper's mix with symbolic CoT) into folder ``out`` with the
+    plugins of ``sct``, reporting progress as its events, on ``workers`` worker processes (or Ray
+    tasks with ``executor="ray"``).  Forked worker processes share ``sct``; Ray tasks (and
+    processes started afresh where ``fork`` is missing) load the installed plugins and
+    ``config.plugins``."""
     from .builder import DatasetBuilder
     from .config import BuildConfig
     from .executors import make_executor
 
     runner = make_executor(executor, workers)
     try:
-        return DatasetBuilder(config or BuildConfig(), out, runner, progress).build()
+        return DatasetBuilder(sct, config or BuildConfig(), out, runner).build()
     finally:
         runner.shutdown()

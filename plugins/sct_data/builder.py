@@ -12,38 +12,35 @@ unit finishes.  What the dataset holds is a pure function of those records:
 3. each accepted draw becomes a row.
 
 A build killed at any moment and started again reruns only the units whose records are
-missing, and ends with the same rows, each exactly once.
+missing, and ends with the same rows, each exactly once.  Progress goes out as the events of
+the builder's ``Sct`` (``drawing problems``, ``writing examples (<cot>)``).
 """
 
 from __future__ import annotations
 
-import json
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import claim_folder
 from sct_sdk.resultlog import ResultLog
 
 from .config import BuildConfig
 from .mix import Mix
-from .units import context_for, entry_suite, example_id, registered_suite
+from .units import WorkerContext, context_for, entry_suite, example_id, registered_suite
 
-Progress = Callable[[str, int, int], None]
+if TYPE_CHECKING:
+    from sct_sdk import Sct
 
 
-def exclusions(ctx, mix: Mix) -> list[tuple[str, int, int]]:
+def exclusions(ctx: WorkerContext, mix: Mix) -> list[tuple[str, int, int]]:
     """(suite, seed, number of tasks) of every evaluation suite the problems must not repeat."""
-    from sct_suites import Suite
-
     if mix.exclude is not None:
         return [(name, seed, registered_suite(ctx.sct, name).default_n) for name, seed in mix.exclude]
     domains = set(ctx.domains)
-    out = []
-    for suite in ctx.sct.problem_samplers:
-        if isinstance(suite, Suite) and {f.removesuffix(".pddl") for f in suite.domain_files} & domains:
-            out.append((suite.name, 0, suite.default_n))
-    return sorted(out)
+    return sorted((suite.name, 0, suite.default_n) for suite in ctx.sct.suites
+                  if {f.removesuffix(".pddl") for f in suite.domain_files} & domains)
 
 
 @dataclass
@@ -59,36 +56,22 @@ class BuildResult:
 
 
 class DatasetBuilder:
-    """Builds ``config`` into the folder ``out`` with ``executor`` (see ``executors``)."""
+    """Builds ``config`` into the folder ``out`` with the plugins of ``sct`` and ``executor``
+    (see ``executors``)."""
 
-    def __init__(self, config: BuildConfig, out: str | Path, executor=None, progress: Progress | None = None,
-                 plot: bool = True):
+    def __init__(self, sct: "Sct", config: BuildConfig, out: str | Path, executor=None, plot: bool = True):
         from .executors import InlineExecutor
 
+        self.sct = sct
         self.config = config
         self.out = Path(out)
         self.executor = executor or InlineExecutor()
-        self.progress = progress or (lambda stage, done, total: None)
         self.config_json = config.to_json()
         self.plot = plot
 
-    def _check_manifest(self) -> None:
-        path = self.out / "data.json"
-        manifest = {"config": self.config_json}
-        if path.exists():
-            try:
-                old = json.loads(path.read_text(encoding="utf-8"))
-            except ValueError:
-                raise SctError(f"{path}: not a dataset manifest (remove it or choose another --out)") from None
-            if old != json.loads(json.dumps(manifest)):
-                raise SctError(f"{self.out} holds a build with other options; choose another --out or the same options")
-        else:
-            self.out.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n", encoding="utf-8")
-
-    def preflight(self):
+    def preflight(self) -> WorkerContext:
         """Load everything the workers need and check the request (``SctError`` on bad input)."""
-        ctx = context_for(self.config)  # workers forked from here inherit it
+        ctx = context_for(self.config, self.sct)  # workers forked from here inherit it
         for entry in self.config.mix.entries:
             _ = entry.effective_weights  # raises when no weighted bucket is reachable
             try:
@@ -103,11 +86,11 @@ class DatasetBuilder:
         from .schedule import BuildRun
 
         ctx = self.preflight()
-        self._check_manifest()
+        claim_folder(self.out, "data.json", {"config": self.config_json},
+                     "holds a build with other options; choose another --out or the same options")
         log = ResultLog(self.out / "log.jsonl")
         resumed = len(log)
-        run = BuildRun(self.config, self.config_json, log, exclusions(ctx, self.config.mix), self.executor,
-                       self.progress)
+        run = BuildRun(self.sct, self.config, self.config_json, log, exclusions(ctx, self.config.mix), self.executor)
         return self._result(log, run.run(), resumed)
 
     def _result(self, log: ResultLog, accepted: list[dict], resumed: int) -> BuildResult:

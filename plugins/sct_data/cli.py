@@ -9,11 +9,18 @@ from pathlib import Path
 import click
 
 from sct_sdk.errors import SctError
-from sct_sdk.progress_lines import ProgressLines
 from sct_sdk.prompts import DEFAULT_PROMPT_STYLE, PROMPT_STYLES
+from sct_sdk.suites import PAPER_BUCKETS
 
 from .config import COT_CHOICES
-from .domain_mix import single_domain_mix
+from .domain_mix import (
+    DEFAULT_GOAL,
+    DEFAULT_HELD_OUT,
+    DEFAULT_MAX_LENGTH,
+    DEFAULT_N,
+    DEFAULT_SCRAMBLE,
+    single_domain_mix,
+)
 from .executors import EXECUTORS
 
 
@@ -39,7 +46,8 @@ def _weights(text: str) -> tuple[int, ...]:
 @click.option("--sampler", type=click.Choice(["auto", "generator", "random-walk"]), default="auto", show_default=True,
               help="A plugin's domain-specific generator, or random walks from seed problems.")
 @click.option("--n", "n", type=click.IntRange(min=1), default=None,
-              help="Training problems [default: 5,805 for the paper mix (its per-type counts; the paper says 5,807), else 1,000].")
+              help="Training problems [default: 5,805 for the paper mix (its per-type counts; the paper says 5,807), "
+                   f"else {DEFAULT_N:,}].")
 @click.option("--held-out", type=click.FloatRange(0, 1, max_open=True), default=None,
               help="Held-out share of all problems [default: the paper's counts, else 0.1].")
 @click.option("--cot", type=click.Choice(COT_CHOICES), default="symbolic", show_default=True,
@@ -50,10 +58,11 @@ def _weights(text: str) -> tuple[int, ...]:
               help="Share of problems whose target is the planner's plan.")
 @click.option("--buckets", default="6:2:1:1", show_default=True, help="Weights of lengths 0-10:10-20:20-30:30+ (--domain).")
 @click.option("--min-length", type=click.IntRange(min=1), default=1, show_default=True, help="Least optimal length (--domain).")
-@click.option("--max-length", type=click.IntRange(min=1), default=60, show_default=True, help="Greatest optimal length (--domain).")
-@click.option("--scramble", type=click.IntRange(min=0), default=10, show_default=True,
+@click.option("--max-length", type=click.IntRange(min=1), default=DEFAULT_MAX_LENGTH, show_default=True,
+              help="Greatest optimal length (--domain).")
+@click.option("--scramble", type=click.IntRange(min=0), default=DEFAULT_SCRAMBLE, show_default=True,
               help="Random-walk steps that scramble a seed problem's initial state.")
-@click.option("--goal", type=click.Choice(["changed", "complete"]), default="changed", show_default=True,
+@click.option("--goal", type=click.Choice(["changed", "complete"]), default=DEFAULT_GOAL, show_default=True,
               help="Random-walk goals: the atoms the walk made true, or its whole end state.")
 @click.option("--rephrase", is_flag=True, help="Paraphrase the problem setting in each user prompt.")
 @click.option("--prompt-style", type=click.Choice(list(PROMPT_STYLES)), default=DEFAULT_PROMPT_STYLE, show_default=True,
@@ -80,20 +89,25 @@ def build_command(domain, problems, sampler, n, held_out, cot, model, planner, s
     """
     from dataclasses import replace
 
+    from sct_sdk import default_sct
+    from sct_sdk.progress import show_progress
+
     from .builder import DatasetBuilder
     from .config import BuildConfig
     from .executors import make_executor
     from .mix import PAPER_MIX
 
     weights = _weights(buckets)
+    sct = default_sct()
     if domain is None:
         if problems or suite or natural_lengths:
             raise SctError(f"{'--problem' if problems else '--suite' if suite else '--natural-lengths'} needs --domain")
         mix = replace(PAPER_MIX, seed=seed).scaled(n or PAPER_MIX.train, held_out)
     else:
-        mix = single_domain_mix(domain, problems, sampler, n or 1000, 0.1 if held_out is None else held_out,
-                                 weights, min_length, max_length, seed, scramble, goal, suite=suite,
-                                 distribution="natural" if natural_lengths else "weighted")
+        mix = single_domain_mix(sct, domain=domain, problems=problems, sampler=sampler, n=n or DEFAULT_N,
+                                held_out=DEFAULT_HELD_OUT if held_out is None else held_out, weights=weights,
+                                min_length=min_length, max_length=max_length, seed=seed, scramble=scramble, goal=goal,
+                                suite=suite, distribution="natural" if natural_lengths else "weighted")
     config = BuildConfig(mix=mix, cot=cot, model=model, planner=planner, suboptimal=suboptimal, rephrase=rephrase,
                          prompt_style=prompt_style)
     out_dir = Path(out) if out is not None else Path("data") / mix.name
@@ -101,13 +115,8 @@ def build_command(domain, problems, sampler, n, held_out, cot, model, planner, s
     started = time.perf_counter()
     runner = make_executor(executor, workers)
     try:
-        with ProgressLines(console) as lines:
-            names = {"problems": "drawing problems", "examples": f"writing examples ({cot})"}
-            for name in names.values():
-                lines.start(name, mix.train + mix.held_out)
-            builder = DatasetBuilder(config, out_dir, runner, plot=not no_plot,
-                                     progress=lambda stage, done, total: lines.update(names[stage], done))
-            result = builder.build()
+        with show_progress(sct, console):
+            result = DatasetBuilder(sct, config, out_dir, runner, plot=not no_plot).build()
     finally:
         runner.shutdown()
     elapsed = time.perf_counter() - started
@@ -137,7 +146,6 @@ def _stderr():
 
 def _print_summary(console, summary: dict) -> None:
     from rich.table import Table
-    from sct_suites.suites import PAPER_BUCKETS
 
     console.print(f"{summary['mix']}: {summary['rows']} problems ({summary['train']} train, {summary['held_out']} "
                   f"held out) in {summary['time_s']:.1f} s on {summary['workers']} {summary['executor']} worker(s)"

@@ -31,8 +31,9 @@ class BuildConfig:
     ``rephrase``: put a paraphrase of the problem setting into the user prompt (the paper
     allows this in training).  ``prompt_style``: how the user turn puts the task
     (``sct_sdk.prompts.PROMPT_STYLES``: the paper's prompt, or ``compact`` for models built from
-    scratch); rows record it.  ``plugins``: modules registered in every worker besides the
-    installed plugins (e.g. a planner defined by a benchmark).
+    scratch); rows record it.  ``plugins``: modules a worker that starts afresh (a Ray task, a
+    spawned process) registers besides the installed plugins (e.g. a planner defined by a
+    benchmark); the builder's process and the workers forked from it use the builder's ``Sct``.
     """
 
     mix: Mix = PAPER_MIX

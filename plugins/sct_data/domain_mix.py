@@ -1,33 +1,40 @@
-"""A one-entry training mix for one domain: its plugin's generator, or random walks from seed problems."""
+"""A one-entry training mix for one domain: a registered suite's generator, or random walks from seed problems."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import read_text
+
+from .mix import PAPER_WEIGHTS, Mix, MixEntry, WalkSource, held_out_for
+
+if TYPE_CHECKING:
+    from sct_sdk import Sct
+
+#: the defaults of ``sct data build --domain``
+DEFAULT_N = 1000
+DEFAULT_HELD_OUT = 0.1
+DEFAULT_MAX_LENGTH = 60
+#: random-walk steps that scramble a seed problem's initial state, and the goal mode
+DEFAULT_SCRAMBLE = 10
+DEFAULT_GOAL = "changed"
+#: initial states a suite's generator draws as seed problems for random walks
+GENERATOR_SEEDS = 8
 
 
-def _read(path: str) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
-
-
-def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: int, held_out: float,
-                       weights: tuple[int, ...], min_length: int, max_length: int, seed: int, scramble: int,
-                       goal: str, *, suite: str | None = None, distribution: str = "weighted"):
-    """A one-entry mix for ``--domain``: a built-in domain's own generator (the families of the
-    registered suite ``suite``, by default the domain's first), or random walks."""
-    from sct_suites import Suite
-
-    from sct_sdk import default_sct
-
-    from .mix import Mix, MixEntry, WalkSource, held_out_for
-
-    sct = default_sct()
-    suites = [s for s in sct.problem_samplers if isinstance(s, Suite)
-              and [f.removesuffix(".pddl") for f in s.domain_files] == [domain]]
+def single_domain_mix(sct: "Sct", *, domain: str, problems: tuple[str, ...] = (), sampler: str = "auto",
+                      n: int = DEFAULT_N, held_out: float = DEFAULT_HELD_OUT, weights: tuple[int, ...] = PAPER_WEIGHTS,
+                      min_length: int = 1, max_length: int = DEFAULT_MAX_LENGTH, seed: int = 0,
+                      scramble: int = DEFAULT_SCRAMBLE, goal: str = DEFAULT_GOAL, suite: str | None = None,
+                      distribution: str = "weighted") -> Mix:
+    """A one-entry mix of ``n`` training problems of ``domain`` (a domain source of ``sct`` or a
+    PDDL file): the families of a registered suite (``suite``, by default the domain's first)
+    with ``sampler`` ``"generator"``, random walks from ``problems`` (or from the suite's
+    initial states) with ``"random-walk"``; ``"auto"`` picks the suite when there is one and
+    no seed problem is given."""
+    suites = [s for s in sct.suites if [f.removesuffix(".pddl") for f in s.domain_files] == [domain]]
     if suite is not None:
         chosen = [s for s in suites if s.name == suite]
         if not chosen:
@@ -45,10 +52,10 @@ def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: i
         raise SctError(f"random walks over '{domain}' have no natural lengths: share them by bucket weights")
     domain_text = domain_text_of(sct, domain)
     if problems:
-        seeds = tuple(_read(p) for p in problems)
+        seeds = tuple(read_text(p, errors="replace") for p in problems)
     elif suites:  # initial states drawn by the plugin's generator
         parsed = sct.parse_domain(domain_text)
-        seeds = tuple(sct.write_problem(t.task.problem, parsed) for t in suites[0].tasks(8, seed))
+        seeds = tuple(sct.write_problem(t.task.problem, parsed) for t in suites[0].tasks(GENERATOR_SEEDS, seed))
     else:
         raise SctError(f"random walks over '{domain}' need a seed problem: give --problem FILE")
     walk = WalkSource(domain_text, seeds, scramble=scramble, goal=goal)
@@ -56,16 +63,14 @@ def single_domain_mix(domain: str, problems: tuple[str, ...], sampler: str, n: i
     return Mix(name, (MixEntry(name, n, held, walk=walk, **lengths),), seed)
 
 
-def domain_text_of(sct, domain: str) -> str:
-    """The PDDL text of ``domain``: a file, or a built-in domain source of that name."""
+def domain_text_of(sct: "Sct", domain: str) -> str:
+    """The PDDL text of ``domain``: a file, or the ``text()`` of the domain source of that name."""
     if Path(domain).is_file():
-        return _read(domain)
+        return read_text(domain, errors="replace")
     if domain in sct.domain_sources:
-        from sct_suites.catalog import BuiltinDomain, domain_text
-
         source = sct.domain_sources.get(domain)
-        if not isinstance(source, BuiltinDomain):
+        if not callable(getattr(source, "text", None)):
             raise SctError(f"domain source '{domain}' has no PDDL file; give the domain as a PDDL file")
-        return domain_text(source.filename)
+        return source.text()
     known = ", ".join(sct.domain_sources.names())
     raise SctError(f"unknown domain '{domain}': neither a file nor a domain source (available: {known})")

@@ -13,9 +13,8 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, replace
 
-from sct_suites.suites import PAPER_BUCKETS
-
 from sct_sdk.errors import SctError
+from sct_sdk.suites import PAPER_BUCKETS
 
 PAPER_WEIGHTS = (6, 2, 1, 1)
 #: how a mix entry's optimal lengths are drawn (``MixEntry``)

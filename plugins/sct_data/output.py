@@ -11,9 +11,8 @@ import json
 from collections import Counter
 from pathlib import Path
 
-from sct_suites.suites import PAPER_BUCKETS
-
 from sct_sdk.errors import SctError
+from sct_sdk.suites import PAPER_BUCKETS
 
 SPLITS = ("train", "held_out")
 

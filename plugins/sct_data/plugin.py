@@ -7,10 +7,10 @@ from sct_sdk import hookimpl
 
 
 @hookimpl
-def sct_register_problem_samplers(register):
+def sct_register_problem_samplers(sct, register):
     from .walk import RandomWalkSampler
 
-    register(RandomWalkSampler())
+    register(RandomWalkSampler(sct))
 
 
 @hookimpl

@@ -9,15 +9,19 @@ While acceptance is still running, example units leave one worker free for draws
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from sct_sdk.errors import SctError
 
 from .config import BuildConfig
 from .mix import MixEntry
 from .units import example_id, keys_id, run_unit, sample_id
+
+if TYPE_CHECKING:
+    from sct_sdk import Sct
 
 #: draws of one task before its duplicates are declared unavoidable.
 MAX_ATTEMPTS = 200
@@ -110,11 +114,13 @@ class Acceptance:
 
 
 class BuildRun:
-    """Sends the missing work units of a build to an executor until every row is logged."""
+    """Sends the missing work units of a build to an executor until every row is logged,
+    reporting progress as ``sct``'s events."""
 
-    def __init__(self, config: BuildConfig, config_json: dict, log, excluded: list[tuple[str, int, int]], executor,
-                 progress: Callable[[str, int, int], None]):
-        self.config_json, self.log, self.executor, self.progress = config_json, log, executor, progress
+    def __init__(self, sct: "Sct", config: BuildConfig, config_json: dict, log, excluded: list[tuple[str, int, int]],
+                 executor):
+        self.sct, self.config_json, self.log, self.executor = sct, config_json, log, executor
+        self.cot = config.cot
         mix = config.mix
         self.order = acceptance_order(mix)
         self.position = {(e.name, i): p for p, (e, i) in enumerate(self.order)}
@@ -196,19 +202,23 @@ class BuildRun:
     def run(self) -> list[dict]:
         """Run to the end; the accepted draws, in dataset order."""
         total = len(self.order)
+        problems = self.sct.progress("drawing problems", total)
+        examples = self.sct.progress(f"writing examples ({self.cot})", total)
         try:
             while True:
                 waiting = self._accept()
                 self._fill(accepting=waiting is not None)
-                self.progress("problems", len(self.acceptance.accepted), total)
+                problems.update(len(self.acceptance.accepted))
                 if not self.in_flight:
                     if waiting is None:
+                        problems.finish()
+                        examples.finish()
                         return self.acceptance.accepted
                     raise SctError("internal error: the build waits for records no unit will write")
                 done, _ = wait(list(self.in_flight), return_when=FIRST_COMPLETED)
                 for future in done:
                     self._finish(future)
-                self.progress("examples", self.examples_done, total)
+                examples.update(self.examples_done)
         finally:
             for future in self.in_flight:
                 future.cancel()

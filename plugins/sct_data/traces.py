@@ -13,9 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from sct_sdk.errors import SctError
 from sct_sdk.model import Plan, Task
-from sct_sdk.planners import SearchTrace, TraceStep
+from sct_sdk.planners import SearchTrace
 
 
 @dataclass
@@ -43,15 +42,8 @@ class PlanTracer:
         return compiled, successors
 
     def trace(self, task: Task, plan: Plan) -> SearchTrace:
-        """Per step: the state before it and the other applicable actions (no heuristic values,
-        no dead ends: no search made this plan)."""
+        """``sct_cot.plan_trace`` of ``plan`` on the cached compiled form of ``task``."""
+        from sct_cot import plan_trace
+
         compiled, successors = self._compiled(task)
-        state, steps = compiled.init, []
-        for index, step in enumerate(plan):
-            op = compiled.operator(step)
-            if op is None or not compiled.applicable(op, state):
-                raise SctError(f"step {index + 1} {step} of the plan is not applicable")
-            others = tuple(compiled.steps[o] for o in successors.applicable(state) if o != op)
-            steps.append(TraceStep(compiled.to_state(state), step, others))
-            state = compiled.apply(op, state)
-        return SearchTrace(tuple(steps), compiled.to_state(state))
+        return plan_trace(compiled, plan, successors)

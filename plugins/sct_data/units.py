@@ -9,7 +9,10 @@ e.g. before and after a crash, gives the same records):
 - ``example``: turn an accepted draw into a dataset row (plan choice, CoT, chat messages).
 
 ``run_unit(config, unit)`` is what a worker process (or a Ray task) calls; it keeps one
-context per config in the process, so domains are parsed and plugins loaded once.
+context per config in the process, so domains are parsed and plugins loaded once.  The
+builder makes that context on its own ``Sct`` (:func:`context_for`): units run in its process
+and in worker processes forked from it use that instance; a worker that starts afresh (a Ray
+task, a spawned process) loads the installed plugins and ``BuildConfig.plugins``.
 """
 
 from __future__ import annotations
@@ -17,10 +20,11 @@ from __future__ import annotations
 import importlib
 import random
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sct_sdk.errors import SctError
 from sct_sdk.model import Domain, Plan, Task
+from sct_sdk.suites import Suite, domain_text
 
 from .config import BuildConfig
 from .mix import MixEntry, task_id
@@ -32,6 +36,9 @@ from .problems import (
     problem_to_json,
 )
 from .traces import PlanTracer
+
+if TYPE_CHECKING:
+    from sct_sdk import Sct
 
 #: the CoT writers that read a search trace (the others get none).
 TRACED_WRITERS = ("symbolic", "symbol-only")
@@ -59,7 +66,7 @@ class WorkerContext:
     """Everything a worker builds once per config: plugins, domains, families, the CoT writer."""
 
     config: BuildConfig
-    sct: Any = None
+    sct: "Sct"
     domains: dict[str, Domain] = field(default_factory=dict)
     families: dict[str, tuple] = field(default_factory=dict)
     writer: Any = None
@@ -67,11 +74,14 @@ class WorkerContext:
     tracer: PlanTracer = field(default_factory=PlanTracer)
 
     @classmethod
-    def create(cls, config: BuildConfig) -> WorkerContext:
-        from sct_sdk import Sct, create_plugin_manager
+    def create(cls, config: BuildConfig, sct: "Sct | None" = None) -> WorkerContext:
+        """The context of ``config`` on ``sct`` (default: a new instance of the installed
+        plugins and ``config.plugins``)."""
+        if sct is None:
+            from sct_sdk import Sct, create_plugin_manager
 
-        extra = [importlib.import_module(name) for name in config.plugins]
-        ctx = cls(config, Sct(create_plugin_manager(plugins=extra)))
+            sct = Sct(create_plugin_manager(plugins=[importlib.import_module(name) for name in config.plugins]))
+        ctx = cls(config, sct)
         for entry in config.mix.entries:
             ctx.families[entry.name] = ctx._families(entry)
         ctx.writer = ctx._writer()
@@ -96,11 +106,10 @@ class WorkerContext:
         return suite.families
 
     def domain_of_file(self, filename: str) -> Domain:
-        from sct_suites.catalog import domain_text
-
+        """The parsed domain of a family's ``domain_file`` (its domain source's text)."""
         name = filename.removesuffix(".pddl")
         if name not in self.domains:
-            self.domains[name] = self.sct.parse_domain(domain_text(filename), f"sct_suites/domains/{filename}")
+            self.domains[name] = self.sct.parse_domain(domain_text(self.sct, filename), filename)
         return self.domains[name]
 
     def _writer(self):
@@ -114,24 +123,24 @@ class WorkerContext:
         return self.sct.cot_writers.get(cot)
 
 
-def registered_suite(sct, name: str | None):
+def registered_suite(sct: "Sct", name: str | None) -> Suite:
     """The registered ``Suite`` called ``name`` (``SctError`` naming the installed ones)."""
-    from sct_suites import Suite
-
-    suites = {s.name: s for s in sct.problem_samplers if isinstance(s, Suite)}
-    if name not in suites:
-        raise SctError(f"unknown suite '{name}' (available: {', '.join(sorted(suites)) or 'none installed'})")
-    return suites[name]
+    if name not in sct.suites:
+        raise SctError(f"unknown suite '{name}' (available: {', '.join(sct.suites.names()) or 'none installed'})")
+    return sct.suites.get(name)
 
 
 _CONTEXTS: dict[str, WorkerContext] = {}
 
 
-def context_for(config: BuildConfig) -> WorkerContext:
+def context_for(config: BuildConfig, sct: "Sct | None" = None) -> WorkerContext:
+    """This process's context of ``config``: made on ``sct`` when given (the builder's; its
+    forked workers inherit it), else the one made before, else one of the installed plugins."""
     key = config.fingerprint()
-    if key not in _CONTEXTS:
-        _CONTEXTS[key] = WorkerContext.create(config)
-    return _CONTEXTS[key]
+    ctx = _CONTEXTS.get(key)
+    if ctx is None or (sct is not None and ctx.sct is not sct):
+        ctx = _CONTEXTS[key] = WorkerContext.create(config, sct)
+    return ctx
 
 
 def run_unit(config_json: dict, unit: Unit) -> list[dict]:
@@ -160,8 +169,6 @@ def entry_suite(ctx: WorkerContext, entry: MixEntry, index: int, attempt: int):
     (rotated every ``FAMILY_ATTEMPTS`` attempts, so a family that keeps repeating itself yields
     to the next while one repeat does not change the task's family), its length distribution,
     and a random stream of its own (named after mix, entry and attempt)."""
-    from sct_suites import Suite
-
     families = ctx.families[entry.name]
     k = attempt // FAMILY_ATTEMPTS % len(families)
     families = families[k:] + families[:k]

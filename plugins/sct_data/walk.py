@@ -16,10 +16,14 @@ from __future__ import annotations
 import random
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sct_sdk.errors import SctError
 from sct_sdk.model import Condition, Domain, Problem, Task
+from sct_sdk.suites import CertifiedTask, Suite
+
+if TYPE_CHECKING:
+    from sct_sdk import Sct
 
 #: walks tried per draw while adapting the walk length to the target.
 WALK_TRIES = 6
@@ -35,7 +39,8 @@ class _Seed:
 
 @dataclass(frozen=True)
 class RandomWalkFamily:
-    """A ``sct_suites`` task family over any domain (so a ``Suite`` can aim it at lengths)."""
+    """A task family over any domain (so a ``Suite`` can aim it at lengths); ``sct`` runs the
+    optimal planner that certifies each length."""
 
     domain: Domain
     seeds: tuple[Problem, ...]
@@ -50,7 +55,7 @@ class RandomWalkFamily:
     timeout_s: float | None = 60.0
     domain_file: str = ""
     list_objects: str = "name"
-    sct: Any = field(default=None, compare=False, repr=False)
+    sct: "Sct" = field(kw_only=True, compare=False, repr=False)
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -78,17 +83,8 @@ class RandomWalkFamily:
         for i in range(len(self.seeds)):
             self._seed(i)
 
-    def _solver(self):
-        if self.sct is None:
-            from sct_sdk import default_sct
-
-            object.__setattr__(self, "sct", default_sct())
-        return self.sct
-
     def draw(self, rng: random.Random, target: int):
-        """A task whose certified optimal length is near ``target`` (``CertifiedTask``)."""
-        from sct_suites.tasks import CertifiedTask
-
+        """A task whose certified optimal length is near ``target``."""
         seed = self._seed(rng.randrange(len(self.seeds)))
         start = _walk(seed, seed.compiled.init, rng.randint(0, self.scramble), rng)
         steps, best, at_max = max(1, target), None, 0
@@ -97,7 +93,7 @@ class RandomWalkFamily:
             at_max += steps >= max_walk
             end = _walk(seed, start, steps, rng)
             problem = self._problem(seed, start, end)
-            result = None if problem is None else self._solver().solve(
+            result = None if problem is None else self.sct.solve(
                 Task(self.domain, problem), planner=self.planner, optimal=True, timeout_s=self.timeout_s)
             if result is None or not result.solved:
                 steps = min(max_walk, steps + 1)
@@ -144,21 +140,21 @@ def _walk(seed: _Seed, state: int, steps: int, rng: random.Random) -> int:
 
 @dataclass(frozen=True)
 class RandomWalkSampler:
-    """``ProblemSampler`` ``random-walk``: problems of any domain from seed problems.
+    """``ProblemSampler`` ``random-walk``: problems of any domain from seed problems, their
+    lengths certified by the planners of ``sct``.
 
     ``sample(domain, n, seed=0, problems=[...], min_length=1, max_length=60, bucket=None,
     scramble=10, goal="changed")``: ``problems`` are the seed problems (required).  Lengths
     are balanced over the paper's buckets within ``[min_length, max_length]``.
     """
 
+    sct: "Sct" = field(compare=False, repr=False)
     name: str = "random-walk"
 
     def sample(self, domain: Domain, n: int, *, seed: int = 0, **options: Any) -> Iterable[Problem]:
-        from sct_suites import Suite
-
         problems = tuple(options.pop("problems", ()) or ())
         lengths = {k: options.pop(k) for k in ("min_length", "max_length", "bucket") if k in options}
-        family = RandomWalkFamily(domain, problems, **options)
+        family = RandomWalkFamily(domain, problems, sct=self.sct, **options)
         family.check()
         suite = Suite(f"random-walk/{domain.name}", "random walks", (family,), max_length=family.max_length)
         if lengths:

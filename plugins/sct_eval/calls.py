@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from typing import Any, Iterable, Iterator
 
 from sct_sdk.errors import SctError
+from sct_sdk.replies import field
 
 
 @dataclass(frozen=True)
@@ -56,35 +57,25 @@ class Reply:
     latency_s: float = 0.0
 
 
-def _field(obj: Any, name: str) -> Any:
-    """``obj.name`` or ``obj[name]`` (litellm objects, plain dicts), else ``None``."""
-    if obj is None:
-        return None
-    value = getattr(obj, name, None)
-    if value is None and isinstance(obj, dict):
-        value = obj.get(name)
-    return value
-
-
 def _count(value: Any) -> int | None:
     return value if isinstance(value, int) and not isinstance(value, bool) and value >= 0 else None
 
 
 def reply_from_response(response: Any, latency_s: float = 0.0) -> Reply:
     """Read an OpenAI-style chat completion; anything else is a ``Reply`` with an error."""
-    choices = _field(response, "choices")
+    choices = field(response, "choices")
     if not choices:
         return Reply(None, error=f"malformed response (no choices): {str(response)[:200]!r}", latency_s=latency_s)
     choice = choices[0]
-    content = _field(_field(choice, "message"), "content")
+    content = field(field(choice, "message"), "content")
     if content is not None and not isinstance(content, str):
         return Reply(None, error=f"malformed response (content is {type(content).__name__})", latency_s=latency_s)
-    usage = _field(response, "usage")
+    usage = field(response, "usage")
     return Reply(
         content if content is not None else "",
-        completion_tokens=_count(_field(usage, "completion_tokens")),
-        prompt_tokens=_count(_field(usage, "prompt_tokens")),
-        finish_reason=_field(choice, "finish_reason"),
+        completion_tokens=_count(field(usage, "completion_tokens")),
+        prompt_tokens=_count(field(usage, "prompt_tokens")),
+        finish_reason=field(choice, "finish_reason"),
         latency_s=latency_s,
     )
 

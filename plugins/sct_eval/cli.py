@@ -6,8 +6,6 @@ import json
 
 import click
 
-from sct_sdk.progress_lines import ProgressLines
-
 from .methods import METHODS
 from .runner import DEFAULT_MAX_TOKENS
 
@@ -48,6 +46,7 @@ def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, temperatu
     from rich.console import Console
 
     from sct_sdk import Sct, default_sct
+    from sct_sdk.progress import show_progress
 
     from .methods import Method
     from .runner import EvalOptions, evaluate
@@ -56,9 +55,9 @@ def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, temperatu
     sct = ctx.obj if isinstance(ctx.obj, Sct) else default_sct()
     console = Console(stderr=True)
     options = EvalOptions(max_tokens=max_tokens, temperature=temperature, timeout=timeout, concurrency=concurrency)
-    with ProgressLines(console) as lines:
+    with show_progress(sct, console):
         result = evaluate(sct, list(models), list(suites), [Method.of(m, k) for m in methods], out, n=n, seed=seed,
-                          options=options, progress=lines.update, plots=not no_plot, retry_errors=retry_errors)
+                          options=options, plots=not no_plot, retry_errors=retry_errors)
     resumed = len(result.records) - result.ran
     console.print(f"{len(result.records)} records in {result.out}" + (f" ({resumed} resumed)" if resumed else ""),
                   soft_wrap=True, markup=False, highlight=False)

@@ -14,7 +14,7 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 from sct_sdk.errors import SctError
 from sct_sdk.prompts import DEFAULT_PROMPT_STYLE
@@ -85,10 +85,6 @@ class EvalResult:
     ran: int = 0  # records made by this call (the others were resumed)
 
 
-#: ``progress(run_label, done, total)`` after each finished task.
-Progress = Callable[[str, int, int], None]
-
-
 def resolve_models(sct: "Sct", specs: list[str]) -> dict[str, Any]:
     """Each model string's model object, after its ``check()``; bad input raises ``SctError``."""
     models = {}
@@ -109,9 +105,12 @@ def resolve_models(sct: "Sct", specs: list[str]) -> dict[str, Any]:
 
 def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Method], out: str | Path, *,
              n: int | None = None, seed: int = 0, options: EvalOptions = EvalOptions(),
-             progress: Progress | None = None, plots: bool = True, retry_errors: bool = False,
+             plots: bool = True, retry_errors: bool = False,
              names: dict[str, str] | None = None) -> EvalResult:
     """Evaluate, write ``results.jsonl``, ``summary.json``, ``summary.csv`` and the plots into ``out``.
+
+    Progress is reported on ``sct``'s events: one task per run, named by its label, counting
+    its records (resumed ones included).
 
     ``retry_errors``: run again the tasks whose logged record is a ``model-error`` (a timeout,
     a provider outage); otherwise every logged record is kept as it is.  ``names``: what the
@@ -143,7 +142,7 @@ def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Met
                             if log.records.get(u.id, {}).get("category") == MODEL_ERROR})
     ran = 0
     for run, units in plan.items():
-        ran += _run(sct, resolved[run.model], run, units, log, options, progress)
+        ran += _run(sct, resolved[run.model], run, units, log, options)
     records = [log.records[unit.id] for units in plan.values() for unit in units]
     suite_order = list(dict.fromkeys(t.suite for source in suites for t in tasks[source]))
     summary = summarize(records, [(r.label, r.model, r.method.label) for r in runs], suite_order)
@@ -222,18 +221,15 @@ def _check_resumable(log: ResultLog, plan: dict[Run, list[Unit]]) -> None:
                                "use the same suite and seed or another --out")
 
 
-def _run(sct: "Sct", model: Any, run: Run, units: list[Unit], log: ResultLog, options: EvalOptions,
-         progress: Progress | None) -> int:
+def _run(sct: "Sct", model: Any, run: Run, units: list[Unit], log: ResultLog, options: EvalOptions) -> int:
     """Make the missing records of one run, each logged as soon as its samples are in; returns how many.
 
     A model with ``chat_batch`` and ``max_batch`` gets the calls (the ``k`` samples of every
     missing task) in batches of similar prompt length (``sct_eval.calls.run_calls``)."""
     todo = {unit.id: unit for unit in units if unit.id not in log}
     total, done = len(units), len(units) - len(todo)
-    if progress is not None:
-        progress(run.label, done, total)
-    if not todo:
-        return 0
+    task = sct.progress(run.label, total=total)
+    task.update(done)
     k = run.method.k
     calls = [Call((unit.id, sample), unit.messages) for unit in todo.values() for sample in range(k)]
     call_options = {"max_tokens": options.max_tokens, "temperature": options.settings(run.method)["temperature"]}
@@ -252,6 +248,6 @@ def _run(sct: "Sct", model: Any, run: Run, units: list[Unit], log: ResultLog, op
                                settings=unit.settings, digest=unit.digest, replies=[got[i] for i in range(k)]))
         del replies[unit_id]
         done += 1
-        if progress is not None:
-            progress(run.label, done, total)
+        task.update(done)
+    task.finish()
     return len(todo)

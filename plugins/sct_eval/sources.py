@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sct_sdk.errors import SctError
-from sct_sdk.files import read_jsonl
+from sct_sdk.files import read_jsonl, read_text
 from sct_sdk.model import Domain, Task
 
 if TYPE_CHECKING:
@@ -71,31 +71,23 @@ def _folder(source: str) -> Path | None:
     return None
 
 
-def _suites(sct: "Sct") -> dict:
-    from sct_suites import Suite
-
-    return {s.name: s for s in sct.problem_samplers if isinstance(s, Suite)}
-
-
 def check_suite_names(sct: "Sct", sources: list[str]) -> None:
     """Refuse an unknown suite or a folder without ``suite.jsonl`` before any work starts."""
-    known = _suites(sct)
     for source in sources:
         folder = _folder(source)
         if folder is not None:
             if not (folder / "suite.jsonl").is_file() and not (folder / HELD_OUT).is_file():
                 raise SctError(f"{source}: no such suite folder (it needs a suite.jsonl, or the {HELD_OUT} of "
                                f"'sct data build'; build one with: sct suite build NAME --out {folder})")
-        elif source not in known:
-            raise SctError(f"unknown suite '{source}' (available: {', '.join(sorted(known)) or 'none installed'}, "
+        elif source not in sct.suites:
+            raise SctError(f"unknown suite '{source}' (available: {', '.join(sct.suites.names()) or 'none installed'}, "
                            "paper, or a folder written by 'sct suite build')")
 
 
 def _from_suite(sct: "Sct", name: str, n: int | None, seed: int) -> list[EvalTask]:
-    suites = _suites(sct)
     domains: dict[str, Domain] = {}
     out = []
-    for st in suites[name].tasks(n, seed):
+    for st in sct.suites.get(name).tasks(n, seed):
         problem = st.task.problem
         if problem.domain_name not in domains:
             domains[problem.domain_name] = sct.domain_sources.get(problem.domain_name).load_domain()
@@ -116,9 +108,9 @@ def _from_folder(sct: "Sct", folder: Path, n: int | None) -> list[EvalTask]:
         try:
             domain_file, problem_file = folder / row["domain_file"], folder / row["problem_file"]
             if row["domain_file"] not in domains:
-                domains[row["domain_file"]] = sct.parse_domain(_read(domain_file), str(domain_file))
+                domains[row["domain_file"]] = sct.parse_domain(read_text(domain_file), str(domain_file))
             domain = domains[row["domain_file"]]
-            problem = sct.parse_problem(_read(problem_file), domain, str(problem_file))
+            problem = sct.parse_problem(read_text(problem_file), domain, str(problem_file))
             out.append(EvalTask(row["id"], row["suite"], int(row["index"]), row["bucket"], int(row["optimal_length"]),
                                 int(row.get("seed", 0)), Task(domain, problem)))
         except KeyError as exc:
@@ -150,9 +142,3 @@ def _from_dataset(sct: "Sct", jsonl: Path, n: int | None) -> list[EvalTask]:
         taken[suite] = task.index + 1
     return out
 
-
-def _read(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sct_sdk.errors import SctError
 from sct_sdk.model import Task
@@ -12,24 +13,30 @@ from sct_sdk.planners import SearchResult, SolveOptions, SolveStatus
 from .driver import OPTIMAL_ARGS, SATISFICING_ARGS, DriverRun, run_driver
 from .output import log_figures, parse_sas_plan, status_of, tail
 
+if TYPE_CHECKING:
+    from sct_sdk.host import Sct
+
 
 class FastDownwardPlanner:
     """Fast Downward: LAMA's first iteration (``lama-first``), or A* with LM-cut when optimal.
 
     Each call runs the driver in its own temporary directory, so calls may run in parallel.
-    Search traces and several plans are not available from Fast Downward.
+    Search traces and several plans are not available from Fast Downward.  The task goes to
+    the driver as written by ``sct``'s PDDL writers (``Sct.write_domain``, ``Sct.write_problem``).
     """
 
     name = "fast-downward"
     supports_optimal = True
 
+    def __init__(self, sct: "Sct"):
+        self.sct = sct
+
     def solve(self, task: Task, options: SolveOptions) -> SearchResult:
         _refuse_unsupported(options)
-        from sct_pddl.writer import write_domain, write_problem  # on use: keeps plugin loading light
-
+        sct = self.sct
         with tempfile.TemporaryDirectory(prefix="sct-fd-") as workdir:
             run = run_driver(
-                Path(workdir), write_domain(task.domain), write_problem(task.problem, task.domain),
+                Path(workdir), sct.write_domain(task.domain), sct.write_problem(task.problem, task.domain),
                 optimal=options.optimal, timeout_s=options.timeout_s, memory_limit_mb=options.memory_limit_mb,
             )
         return _result(task, options, run)

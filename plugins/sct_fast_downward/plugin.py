@@ -8,5 +8,5 @@ from .planner import FastDownwardPlanner
 
 
 @hookimpl
-def sct_register_planners(register):
-    register(FastDownwardPlanner())
+def sct_register_planners(sct, register):
+    register(FastDownwardPlanner(sct))

@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import read_text
 
 from .checks import CheckOptions
 from .demos import load_input
@@ -51,8 +52,8 @@ def induce_command(text_file, demos_file, model_spec, out_dir, max_repairs, plan
 
     if not text_file and not demos_file:
         raise SctError("give --from-text FILE and/or --from-demos FILE")
-    source = load_input(_read(text_file) if text_file else "",
-                        _read(demos_file) if demos_file else None, demos_file or "<demos>")
+    source = load_input(read_text(text_file, errors="replace") if text_file else "",
+                        read_text(demos_file, errors="replace") if demos_file else None, demos_file or "<demos>")
     sct = default_sct()
     model = sct.model(model_spec)
     chat = {k: v for k, v in (("temperature", temperature), ("max_tokens", max_tokens)) if v is not None}
@@ -84,13 +85,6 @@ def _options(pairs: tuple[str, ...]) -> dict:
         except json.JSONDecodeError:
             out[key] = value
     return out
-
-
-def _read(path: str) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
 
 
 def _write_outputs(result: InductionResult, out_dir: str | None) -> None:

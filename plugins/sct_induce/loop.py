@@ -12,11 +12,10 @@ import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from sct_cot.replies import reply_texts
-
 from sct_sdk.components import LanguageModel
 from sct_sdk.errors import ConfigError, SctError
 from sct_sdk.model import Domain
+from sct_sdk.replies import reply_texts
 
 from .checks import CheckError, CheckOptions, DomainChecker, domain_text_of
 from .demos import InductionInput

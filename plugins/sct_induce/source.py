@@ -26,14 +26,11 @@ class InducedDomainSource:
     """
 
     name: str = "induced"
-    sct: "Sct | None" = field(default=None, compare=False, repr=False)
+    #: the ``Sct`` the domain is induced for (it resolves model specs, parses and checks domains)
+    sct: "Sct" = field(kw_only=True, compare=False, repr=False)
 
     def load_domain(self, **options: Any) -> Domain:
         sct = self.sct
-        if sct is None:
-            from sct_sdk.host import default_sct
-
-            sct = default_sct()
         model = options.get("model")
         if model is None:
             raise ConfigError("model", "the 'induced' domain source needs a language model")

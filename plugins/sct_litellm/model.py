@@ -4,14 +4,16 @@ cache, bounded-concurrency batches and per-call usage records."""
 from __future__ import annotations
 
 import asyncio
+import os
 import re
 import threading
 import time
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Awaitable, Callable
+from typing import Any, Coroutine
 
 from sct_sdk.errors import SctError
+from sct_sdk.replies import field
 
 from .cache import ResponseCache, request_key
 from .check import check_model, missing_keys
@@ -102,12 +104,12 @@ class LiteLLMModel:
     def _finish(self, key: str, slot: Path | None, response: Any, started: float, attempts: int, cached: bool) -> Any:
         if slot is not None and not cached:
             self.cache.write(slot, response.model_dump())  # type: ignore[union-attr]
-        usage = _field(response, "usage")
+        usage = field(response, "usage")
         self.usage.record(
             CallUsage(
                 model=self.spec,
-                prompt_tokens=int(_field(usage, "prompt_tokens") or 0),
-                completion_tokens=int(_field(usage, "completion_tokens") or 0),
+                prompt_tokens=int(field(usage, "prompt_tokens") or 0),
+                completion_tokens=int(field(usage, "completion_tokens") or 0),
                 latency_s=time.perf_counter() - started,
                 attempts=attempts,
                 cached=cached,
@@ -117,26 +119,12 @@ class LiteLLMModel:
         return response
 
     def chat(self, messages: list[dict], **options: Any) -> Any:
-        """One chat completion (litellm's ``ModelResponse``); see ``LanguageModel``."""
-        litellm = load_litellm()
-
-        started = time.perf_counter()
-        request = self._request(messages, options)
-        key, slot, hit = self._cached(request)
-        if hit is not None:
-            return self._finish(key, slot, hit, started, 0, True)
-        attempt = 0
-        while True:
-            attempt += 1
-            try:
-                response = litellm.completion(**request, **self._transport)
-            except Exception as exc:  # litellm's exceptions; _next_delay re-raises the final ones
-                time.sleep(self._next_delay(attempt, exc))
-                continue
-            return self._finish(key, slot, response, started, attempt, False)
+        """One chat completion (litellm's ``ModelResponse``); see ``LanguageModel``: ``achat``
+        run to its end on the background loop (see ``_run``)."""
+        return _run(self.achat(messages, **options))
 
     async def achat(self, messages: list[dict], **options: Any) -> Any:
-        """``chat`` for asyncio (``litellm.acompletion``)."""
+        """``chat`` for asyncio (``litellm.acompletion``), retrying transient failures."""
         litellm = load_litellm()
 
         started = time.perf_counter()
@@ -191,45 +179,44 @@ class LiteLLMModel:
 
     def batch(self, conversations: list[list[dict]], *, concurrency: int = 8, return_exceptions: bool = False,
               **options: Any) -> list[Any]:
-        """``abatch`` from synchronous code (runs its own event loop, in a thread if one is running)."""
-        return _run(lambda: self.abatch(conversations, concurrency=concurrency, return_exceptions=return_exceptions,
-                                        **options))
+        """``abatch`` from synchronous code (on the background loop, see ``_run``)."""
+        return _run(self.abatch(conversations, concurrency=concurrency, return_exceptions=return_exceptions,
+                                **options))
 
 
-def _run(make: Callable[[], Awaitable[Any]]) -> Any:
+#: the process's background event loop (and the process it belongs to); see ``_run``
+_LOOP: tuple[int, asyncio.AbstractEventLoop] | None = None
+_LOOP_LOCK = threading.Lock()
+
+
+def _background_loop() -> asyncio.AbstractEventLoop:
+    """The event loop the synchronous methods run on: one per process, on a daemon thread, so
+    that litellm's loop-bound state (HTTP clients, its logging worker) always meets the same loop."""
+    global _LOOP
+    with _LOOP_LOCK:
+        if _LOOP is None or _LOOP[0] != os.getpid():  # none yet, or inherited by a forked child
+            loop = asyncio.new_event_loop()
+            threading.Thread(target=loop.run_forever, name="sct-litellm", daemon=True).start()
+            _LOOP = (os.getpid(), loop)
+        return _LOOP[1]
+
+
+def _run(coroutine: Coroutine[Any, Any, Any]) -> Any:
+    """The result of ``coroutine`` for synchronous code: it runs on the background loop while
+    the calling thread waits, so callers on any thread, even one running an event loop of its
+    own (a server's handler), share one loop; an interrupted wait cancels the coroutine."""
+    future = asyncio.run_coroutine_threadsafe(coroutine, _background_loop())
     try:
-        asyncio.get_running_loop()
-    except RuntimeError:
-        return asyncio.run(make())
-    result: dict[str, Any] = {}
-
-    def target() -> None:
-        try:
-            result["value"] = asyncio.run(make())
-        except BaseException as exc:  # handed to the caller's thread
-            result["error"] = exc
-
-    thread = threading.Thread(target=target)
-    thread.start()
-    thread.join()
-    if "error" in result:
-        raise result["error"]
-    return result["value"]
+        return future.result()
+    except BaseException:
+        future.cancel()
+        raise
 
 
 def _response(stored: dict[str, Any]) -> Any:
     litellm = load_litellm()
 
     return litellm.ModelResponse(**stored)
-
-
-def _field(obj: Any, name: str) -> Any:
-    if obj is None:
-        return None
-    try:
-        return obj[name]
-    except (TypeError, KeyError):
-        return getattr(obj, name, None)
 
 
 def _describe(exc: Exception) -> str:

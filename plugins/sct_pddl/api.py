@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from sct_sdk.files import read_bytes
 from sct_sdk.model import Domain, Problem, Task
 
 from . import domain_reader, problem_reader, tarski_check
@@ -36,17 +37,8 @@ def parse_problem(text: str | bytes, domain: Domain, filename: str = "<string>",
 
 def load_task(domain_path: str | Path, problem_path: str | Path, check_with_tarski: bool = True) -> Task:
     """Read and parse a domain file and a problem file (bytes must be UTF-8)."""
-    domain = parse_domain(_read(domain_path), str(domain_path), check_with_tarski)
-    return Task(domain, parse_problem(_read(problem_path), domain, str(problem_path), check_with_tarski))
-
-
-def _read(path: str | Path) -> bytes:
-    from sct_sdk.errors import SctError
-
-    try:
-        return Path(path).read_bytes()
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None
+    domain = parse_domain(read_bytes(domain_path), str(domain_path), check_with_tarski)
+    return Task(domain, parse_problem(read_bytes(problem_path), domain, str(problem_path), check_with_tarski))
 
 
 __all__ = ["parse_domain", "parse_problem", "load_task", "write_domain", "write_problem"]

@@ -1,7 +1,8 @@
 """Hook implementations of the PDDL front-end plugin.
 
 The readers are ``trylast``: they accept any text and explain what is wrong with it, so
-readers of other formats, from other plugins, get their chance first.
+readers of other formats, from other plugins, get their chance first.  The writers are
+``trylast`` too: another plugin's writer wins whatever the order the plugins were registered in.
 """
 
 from __future__ import annotations
@@ -21,12 +22,12 @@ def sct_parse_problem(text: str, filename: str, domain):
     return api.parse_problem(text, domain, filename)
 
 
-@hookimpl
+@hookimpl(trylast=True)
 def sct_write_domain(domain):
     return api.write_domain(domain)
 
 
-@hookimpl
+@hookimpl(trylast=True)
 def sct_write_problem(problem, domain):
     return api.write_problem(problem, domain)
 

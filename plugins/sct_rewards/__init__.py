@@ -5,9 +5,8 @@
 ``lccs_reward`` (the SCT_LCCS ablation).  See docs/rewards.md.
 """
 
-from .functions import DomainRewards
+from .functions import DomainRewards, forced_cost
 from .lccs import lccs_length, lccs_ratio
-from .simulate import forced_cost
 from .tasks import TaskCache
 
 __all__ = ["DomainRewards", "TaskCache", "forced_cost", "lccs_length", "lccs_ratio"]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING, Any
 
 from sct_sdk.errors import SctError
@@ -12,10 +12,11 @@ from sct_sdk.validators import ValidationResult
 
 from .completions import final_text, read_plan
 from .lccs import lccs_ratio
-from .simulate import forced_cost
 from .tasks import TaskCache
 
 if TYPE_CHECKING:
+    from sct_validator import ForcedReplay, SctValidator
+
     from sct_sdk.host import Sct
 
 #: parsed plans kept per ``DomainRewards``: trl calls every reward function on the same batch.
@@ -23,6 +24,12 @@ PLAN_CACHE_SIZE = 8192
 
 #: the paper's constraint weight (App. "Training Implementation Details").
 PAPER_LAMBDA = 0.5
+
+
+def forced_cost(replay: ForcedReplay, lam: float) -> float:
+    """C of a forced execution: ``sum_t 1[prec(a_t) not in X_t] + lam * 1[not valid(X_t+1)]``; a
+    step whose preconditions fail costs 1, a step that names nothing of the domain ``1 + lam``."""
+    return replay.violated + (1.0 + lam) * replay.outside
 
 
 def _column(columns: Mapping[str, Any], name: str, n: int) -> list:
@@ -37,7 +44,7 @@ def _column(columns: Mapping[str, Any], name: str, n: int) -> list:
 
 
 class DomainRewards:
-    """The paper's reward signals from the domain, computed by the compiled validator.
+    """The paper's reward signals from the domain, computed by the registered validator ``sct``.
 
     Rows are identified by the dataset columns ``domain`` and ``problem_pddl`` (optionally
     ``domain_pddl``); ``lccs_reward`` and the cost of an unparsable completion also read
@@ -63,9 +70,14 @@ class DomainRewards:
             self.lccs_reward,
         ]
 
+    @cached_property
+    def validator(self) -> SctValidator:
+        """The built-in validator: it compiles each task once, for as long as the task lives."""
+        return self.sct.validators.get("sct")
+
     # --- per completion ---------------------------------------------------------------------
     def _plans(self, completions: Sequence[Any], columns: Mapping[str, Any]):
-        """``(validator, plan or None)`` per completion."""
+        """``(task, plan or None)`` per completion."""
         n = len(completions)
         domains, problems = (
             _column(columns, "domain", n),
@@ -79,22 +91,22 @@ class DomainRewards:
         for completion, domain, problem, source in zip(
             completions, domains, problems, domain_pddl
         ):
-            _, validator = self.tasks.task(domain, problem, source)
+            task = self.tasks.task(domain, problem, source)
             final = final_text(completion)
             yield (
-                validator,
+                task,
                 None if final is None else self._plan(domain, problem, source, final),
             )
 
     def _read_plan(
         self, domain: str, problem: str, source: str | None, final: str
     ) -> Plan | None:
-        return read_plan(self.sct, final, self.tasks.task(domain, problem, source)[0])
+        return read_plan(self.sct, final, self.tasks.task(domain, problem, source))
 
     def _results(self, completions, columns) -> list[ValidationResult | None]:
         return [
-            None if plan is None else v.validate(plan)
-            for v, plan in self._plans(completions, columns)
+            None if plan is None else self.validator.validate(task, plan)
+            for task, plan in self._plans(completions, columns)
         ]
 
     # --- trl reward functions -----------------------------------------------------------------
@@ -125,7 +137,7 @@ class DomainRewards:
         n = len(completions)
         references = _column(columns, "plan", n) if "plan" in columns else None
         out = []
-        for i, (validator, plan) in enumerate(self._plans(completions, columns)):
+        for i, (task, plan) in enumerate(self._plans(completions, columns)):
             if plan is None:
                 steps = (
                     len(self.tasks.reference(references[i]))
@@ -134,7 +146,7 @@ class DomainRewards:
                 )
                 out.append((1.0 + self.lam) * max(1, steps))
             else:
-                out.append(forced_cost(validator, plan, self.lam))
+                out.append(forced_cost(self.validator.replay(task, plan), self.lam))
         return out
 
     def lccs_reward(

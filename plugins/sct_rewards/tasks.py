@@ -1,11 +1,9 @@
-"""Dataset row -> compiled task, parsed once per distinct problem."""
+"""Dataset row -> task, parsed once per distinct problem."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from typing import TYPE_CHECKING
-
-from sct_validator.validator import PlanValidator
 
 from sct_sdk.errors import SctError
 from sct_sdk.model import Domain, Plan, Task
@@ -15,7 +13,8 @@ if TYPE_CHECKING:
 
 
 class TaskCache:
-    """Compiled validators keyed by ``(domain name, problem PDDL)``, and parsed reference plans.
+    """Tasks keyed by ``(domain name, problem PDDL)``, and parsed reference plans.  A task lives
+    as long as the cache, and with it the validator's compiled form of it.
 
     A row's domain is, in this order: ``domains[name]`` given here, the row's ``domain_pddl``
     text when the dataset has that column, or the built-in domain source of that name.
@@ -24,7 +23,7 @@ class TaskCache:
     def __init__(self, sct: Sct, domains: Mapping[str, Domain] | None = None):
         self.sct = sct
         self._domains: dict[str, Domain] = dict(domains or {})
-        self._tasks: dict[tuple[str, str], tuple[Task, PlanValidator]] = {}
+        self._tasks: dict[tuple[str, str], Task] = {}
         self._references: dict[str, Plan] = {}
 
     def domain(self, name: str, domain_pddl: str | None = None) -> Domain:
@@ -43,17 +42,14 @@ class TaskCache:
 
     def task(
         self, domain: str, problem_pddl: str, domain_pddl: str | None = None
-    ) -> tuple[Task, PlanValidator]:
-        """One problem's task and compiled validator (parsed on first use only)."""
+    ) -> Task:
+        """One problem's task (parsed on first use only)."""
         key = (domain, problem_pddl)
         found = self._tasks.get(key)
         if found is None:
             parsed = self.domain(domain, domain_pddl)
-            task = Task(
-                parsed,
-                self.sct.parse_problem(problem_pddl, parsed, f"{domain}-problem.pddl"),
-            )
-            found = self._tasks[key] = (task, PlanValidator(task))
+            problem = self.sct.parse_problem(problem_pddl, parsed, f"{domain}-problem.pddl")
+            found = self._tasks[key] = Task(parsed, problem)
         return found
 
     def reference(self, plan_text: str) -> Plan:

@@ -3,25 +3,23 @@
 from __future__ import annotations
 
 import json
-from typing import Callable
 
 import click
-
-from sct_sdk.progress_lines import ProgressLines
 
 DEFAULT_OUT = "runs/main"
 
 
 @click.command("run")
 @click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
-              help="TOML or JSON run config [default: the embedded CPU default; see configs/run-default.toml].")
+              help="TOML or JSON run config [default: the embedded CPU default; see --show-default].")
 @click.option("--recipe", default=None, help="Recipe to run instead of the config's (sct recipe list).")
 @click.option("--out", type=click.Path(file_okay=False), default=DEFAULT_OUT, show_default=True,
               help="Output folder; a run there resumes where it stopped.")
 @click.option("--set", "overrides", multiple=True, metavar="FIELD=VALUE",
               help="Override a config field, e.g. data.n=200 or sft.epochs=1 (TOML value syntax). Repeatable.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON on stdout.")
-def run_command(config_file, recipe, out, overrides, as_json) -> None:
+@click.option("--show-default", is_flag=True, help="Print the embedded default config (TOML) and exit.")
+def run_command(config_file, recipe, out, overrides, as_json, show_default) -> None:
     """Run a recipe end to end: domain, training data, SFT / RL / DPO, evaluation, report.
 
     The default is the SCT recipe (SFT then CPO) on built-in Blocksworld with a small model
@@ -33,18 +31,30 @@ def run_command(config_file, recipe, out, overrides, as_json) -> None:
     from rich.console import Console
 
     from sct_sdk import default_sct
-    from sct_train.cli import parse_overrides
+    from sct_sdk.errors import ConfigError, SctError
+    from sct_sdk.progress import show_progress
+    from sct_train import parse_overrides
 
-    from .config import load_run_config
+    from .config import default_text, load_run_config
     from .pipeline import Pipeline
 
+    if show_default:
+        click.echo(default_text(), nl=False)
+        return
     extra = parse_overrides(overrides)
     if recipe:
         extra["recipe"] = recipe
     config = load_run_config(config_file, extra)
+    sct = default_sct()
+    try:
+        pipeline = Pipeline(sct, config, out)
+    except ConfigError as exc:  # the checks of the config against the plugins: trainer tables, arms, ...
+        if config_file is None:
+            raise
+        raise SctError(f"{config_file}: {exc}") from None
     console = Console(stderr=True)
-    with ProgressLines(console, info=True) as lines:
-        report = Pipeline(default_sct(), config, out, status=_stage_status(lines), progress=lines.update).run()
+    with show_progress(sct, console, info=True):
+        report = pipeline.run()
     for run in report["results"]:
         o = run["overall"]
         console.print(f"{run['label']}: success rate {o['success_rate']:.2f}, progress score {o['progress_score']:.2f}",
@@ -53,16 +63,3 @@ def run_command(config_file, recipe, out, overrides, as_json) -> None:
         click.echo(json.dumps(report, indent=2, default=str))
     else:
         click.echo(report["files"]["markdown"])
-
-
-def _stage_status(lines: ProgressLines) -> Callable[[str, str], None]:
-    """The pipeline's ``status`` callback: a stage "running" starts its progress, any other
-    message ends it with a ``stage: message`` line."""
-
-    def status(stage: str, message: str) -> None:
-        if message == "running":
-            lines.start(stage, unit="step" if stage.startswith("train:") else "")
-        else:
-            lines.finish(stage, message)
-
-    return status

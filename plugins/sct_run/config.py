@@ -1,31 +1,38 @@
 """What ``sct run`` does: one config (TOML or JSON), with an embedded default for 2 CPU cores.
 
-The embedded default is the SCT recipe scaled to a CPU: built-in Blocksworld, training problems
-with 3-5 blocks from the ``bw-small`` suite's families (stack, unstack, reorder; every optimal
-length such problems have) with plan-only targets (``data.cot = "none"``: a model built from
-scratch cannot write 2,000-token CoT in minutes) in the ``compact`` prompt style (the states
-only), a 4-layer Llama model (width 192) built from a word-level tokenizer trained on the
-data, SFT, then CPO, evaluated greedily on 200 held-out problems and on ``bw-classic``.
-Every section's fields are checked when the file is read; ``[sft]``, ``[rl]`` and ``[dpo]``
-take the fields of ``sct_train``'s settings (less ``model``, ``data`` and ``output_dir``,
-which the pipeline sets), starting from the paper's values in a config file.
+The embedded default (``default.toml`` in this package; ``sct run --show-default`` prints it)
+is the SCT recipe scaled to a CPU: built-in Blocksworld, training problems with 3-5 blocks from
+the ``bw-small`` suite's families (stack, unstack, reorder; every optimal length such problems
+have) with plan-only targets (``data.cot = "none"``: a model built from scratch cannot write
+2,000-token CoT in minutes) in the ``compact`` prompt style (the states only), a 4-layer Llama
+model (width 192) built from a word-level tokenizer trained on the data, SFT, then CPO,
+evaluated greedily on 200 held-out problems and on ``bw-classic``.  Every section's fields are
+checked when the file is read.  A table named after a registered trainer's kind (``[sft]``,
+``[rl]``, ``[dpo]``, a plugin's) takes the fields of that trainer's settings (less ``model``,
+``data`` and ``output_dir``, which the pipeline sets), starting from the trainer's defaults
+(the paper's values); :func:`trainer_settings` checks them against the registered trainers.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from sct_data.config import COT_CHOICES
-from sct_data.mix import held_out_for
-from sct_train.settings import SETTINGS
+from sct_data import COT_CHOICES, held_out_for
 
-from sct_sdk.configs import choice, from_mapping
+from sct_sdk.configs import choice, from_mapping, to_mapping
 from sct_sdk.errors import ConfigError
+from sct_sdk.files import read_text
 from sct_sdk.prompts import PROMPT_STYLES
+from sct_sdk.trainers import PIPELINE_FIELDS, check_objective
 
-#: fields the pipeline fills in for every trainer
-PIPELINE_FIELDS = ("model", "data", "output_dir")
+if TYPE_CHECKING:
+    from sct_sdk import Sct
+
+#: the embedded default, a file of this package
+DEFAULT_FILE = "default.toml"
 
 
 @dataclass(frozen=True)
@@ -137,17 +144,6 @@ class EvalConfig:
             raise ConfigError("n" if self.n < 1 else "max_tokens" if self.max_tokens < 1 else "k", "must be at least 1")
 
 
-#: the embedded default's trainer settings (CPU scale); a config file's trainer tables start
-#: from the paper's settings (the dataclass defaults) instead
-DEFAULT_SFT = {"max_steps": 2200, "learning_rate": 5e-4, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
-               "lr_scheduler": "cosine", "warmup_ratio": 0.03, "save_steps": 250, "logging_steps": 25,
-               "max_length": 1024, "group_by_length": True}
-DEFAULT_RL = {"max_steps": 40, "learning_rate": 1e-5, "per_device_batch_size": 8, "gradient_accumulation_steps": 1,
-              "num_generations": 8, "save_steps": 10, "sampling": {"max_new_tokens": 192}}
-DEFAULT_DPO = {"epochs": 1.0, "learning_rate": 5e-5, "per_device_batch_size": 4, "gradient_accumulation_steps": 1,
-               "limit": 200, "save_steps": 25, "sampling": {"max_new_tokens": 192}}
-
-
 @dataclass(frozen=True)
 class ArmConfig:
     """One arm of a comparison (``[[arms]]``): a model trained from the run's base model.
@@ -174,6 +170,8 @@ class RunConfig:
 
     ``arms``: train several models side by side instead of the recipe's one (the paper's
     ablations from the same data and budget); ``recipe`` then names the run and its method.
+    ``trainers``: the config's trainer tables as written, by kind (``[sft]`` is
+    ``trainers["sft"]``); :func:`trainer_settings` makes them settings.
     """
 
     recipe: str = "SCT"
@@ -181,54 +179,82 @@ class RunConfig:
     domain: DomainConfig = DomainConfig()
     data: DataConfig = DataConfig()
     base_model: BaseModelConfig = BaseModelConfig()
-    sft: dict[str, Any] = field(default_factory=dict)
-    rl: dict[str, Any] = field(default_factory=dict)
-    dpo: dict[str, Any] = field(default_factory=dict)
     eval: EvalConfig = EvalConfig()
     arms: tuple[ArmConfig, ...] = ()
+    trainers: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         labels = [arm.label for arm in self.arms]
         if len(set(labels)) < len(labels):
             raise ConfigError("arms", f"arm labels repeat: {', '.join(labels)}")
-        for kind in SETTINGS:
-            self.trainer(kind, "<model>", "<data>", "<out>")  # every field checked before any work
         held = self.data.held_out_count
         if self.data.mix == "domain" and held < self.eval.n:
             raise ConfigError("eval.n", f"the evaluation asks for {self.eval.n} held-out problems but the held-out "
                                         f"split has {held} (data.n {self.data.n} x data.held_out {self.data.held_out}); "
                                         "raise data.n or data.held_out, or lower eval.n")
 
-    def trainer(self, kind: str, model: str, data: str, output_dir: str) -> Any:
-        """The settings of one training stage."""
-        section = getattr(self, kind)
+    @classmethod
+    def of(cls, data: dict[str, Any]) -> "RunConfig":
+        """The config in a mapping (a file's top level): the sections of this class, and a table
+        for each other name (a trainer's kind, checked by :func:`trainer_settings`)."""
+        for key, value in data.items():
+            if key not in SECTIONS and not isinstance(value, dict):
+                raise ConfigError(key, f"unknown field (allowed: {', '.join(SECTIONS)}, or a table of a trainer kind)")
+        values = {key: value for key, value in data.items() if key in SECTIONS}
+        tables = {key: value for key, value in data.items() if key not in SECTIONS}
+        return from_mapping(cls, {**values, "trainers": tables})
+
+    def to_mapping(self, kinds: tuple[str, ...] = ()) -> dict[str, Any]:
+        """The config as its file's mapping (trainer tables at the top), with an empty table for
+        each of ``kinds`` the config leaves out."""
+        mapping = to_mapping(self)
+        tables = mapping.pop("trainers")
+        return {**mapping, **{kind: {} for kind in kinds}, **tables}
+
+
+#: the sections of a run config besides the trainer tables
+SECTIONS = tuple(f.name for f in fields(RunConfig) if f.name != "trainers")
+
+
+def trainer_settings(config: RunConfig, sct: "Sct") -> dict[str, Any]:
+    """The settings of every trainer registered on ``sct``, by kind: the config's table of that
+    kind over the trainer's defaults, every field checked; the pipeline's fields (``model``,
+    ``data``, ``output_dir``) are blank here, the pipeline sets them for each stage."""
+    kinds = [trainer.kind for trainer in sct.trainers]
+    for kind in config.trainers:
+        if kind not in kinds:
+            raise ConfigError(kind, f"unknown field (allowed: {', '.join(SECTIONS)}, or a table of a trainer kind: "
+                                    f"{', '.join(kinds) or 'none registered'})")
+    out = {}
+    for trainer in sct.trainers:
+        table = config.trainers.get(trainer.kind, {})
         for name in PIPELINE_FIELDS:
-            if name in section:
-                raise ConfigError(f"{kind}.{name}", "is set by the pipeline; leave it out of the config")
-        values = {**section, "model": model, "data": data, "output_dir": output_dir}
-        return from_mapping(SETTINGS[kind], values, f"{kind}.")
+            if name in table:
+                raise ConfigError(f"{trainer.kind}.{name}", "is set by the pipeline; leave it out of the config")
+        blank = dict.fromkeys(PIPELINE_FIELDS, "")
+        settings = from_mapping(trainer.settings_type, {**table, **blank}, f"{trainer.kind}.")
+        check_objective(trainer, settings, sct, prefix=f"{trainer.kind}.")
+        out[trainer.kind] = settings
+    return out
 
 
-#: the embedded default (``configs/run-default.toml`` holds the same): plan-only targets
-#: whatever the recipe's CoT (see the module doc), CPU-scale trainers
-EMBEDDED = {"data": {"cot": "none", "suite": "bw-small", "lengths": "natural", "n": 6000, "held_out": 0.05,
-                     "max_length": 16, "suboptimal": 0.0, "repeats": True},
-            "eval": {"n": 200, "suites": ["bw-classic"], "max_tokens": 256, "base": False},
-            "sft": DEFAULT_SFT, "rl": DEFAULT_RL, "dpo": DEFAULT_DPO}
+def default_text() -> str:
+    """The embedded default config, as TOML (``sct run --show-default``)."""
+    return read_text(Path(__file__).with_name(DEFAULT_FILE))
 
 
 def load_run_config(path: str | None, overrides: dict[str, Any] | None = None) -> RunConfig:
-    """The run config in ``path`` (default: ``EMBEDDED``) with ``overrides`` merged on top.
+    """The run config in ``path`` (default: the embedded default) with ``overrides`` merged on top.
 
-    Fields a file leaves out take the dataclass defaults: for ``[sft]``, ``[rl]`` and
-    ``[dpo]`` the paper's settings, for the other tables the embedded default's values.
+    Fields a file leaves out take the dataclass defaults: for the trainer tables the trainer's
+    settings (the paper's), for the other tables the embedded default's values.
     """
     from sct_sdk.configs import merge, read_config_file
     from sct_sdk.errors import SctError
 
-    data = merge(read_config_file(path) if path else EMBEDDED, overrides or {})
+    data = merge(read_config_file(path) if path else tomllib.loads(default_text()), overrides or {})
     try:
-        return from_mapping(RunConfig, data)
+        return RunConfig.of(data)
     except SctError as exc:
         if not path:
             raise

@@ -1,33 +1,32 @@
 """The main job: domain -> training data -> base model -> the recipe's stages -> evaluation -> report.
 
-Every stage writes under the output folder and is recorded in ``stages.jsonl`` (a
-``ResultLog``) when it is done; the long ones resume inside themselves (the data build from
-its log, trainers from their checkpoints, the evaluation from ``results.jsonl``), so a run
-killed at any point and started again continues where it stopped.  ``run.json`` keeps the
-config: another config in the same folder is refused.
+Each training stage runs the registered trainer of its kind (``sct.trainers``).  Every stage
+writes under the output folder and is recorded in ``stages.jsonl`` (a ``ResultLog`` of the
+records of ``sct_run.results``) when it is done; the long ones resume inside themselves (the
+data build from its log, trainers from their checkpoints, the evaluation from
+``results.jsonl``), so a run killed at any point and started again continues where it
+stopped.  ``run.json`` keeps the config: another config in the same folder is refused.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, TypeVar
 
 from sct_sdk import Sct
-from sct_sdk.configs import to_mapping
 from sct_sdk.errors import ConfigError, SctError
-from sct_sdk.files import write_json_atomic
+from sct_sdk.files import claim_folder, read_text, write_json_atomic
+from sct_sdk.progress import ProgressTask
 from sct_sdk.recipes import Recipe, Stage
 from sct_sdk.resultlog import ResultLog
 
-from .config import RunConfig
+from .config import RunConfig, trainer_settings
+from .results import BaseModel, DataResult, DomainResult, EvalResult, Model, Record, TrainedModel
 
-#: ``status(stage, message)`` when a stage starts or ends; ``progress(stage, done, total, info)``
-Status = Callable[[str, str], None]
-Progress = Callable[[str, int, int, str], None]
+R = TypeVar("R", bound=Record)
 
 
 @dataclass(frozen=True)
@@ -42,18 +41,21 @@ class Arm:
 
 
 class Pipeline:
-    """One run of ``config`` into ``out``."""
+    """One run of ``config`` into ``out``, reporting on ``sct``'s progress events (a task per
+    stage: ``domain``, ``data``, ``base``, ``train:1-sft``, ..., ``eval``).
 
-    def __init__(self, sct: Sct, config: RunConfig, out: str | Path, status: Status | None = None,
-                 progress: Progress | None = None):
+    Every check (the recipe, the arms, each trainer's settings) is made here, before any work.
+    """
+
+    def __init__(self, sct: Sct, config: RunConfig, out: str | Path):
         self.sct, self.config, self.out = sct, config, Path(out)
         self.recipe: Recipe = sct.recipes.get(config.recipe)
         self.arms = self._arms()
-        self.status = status or (lambda stage, message: None)
-        self.progress = progress or (lambda stage, done, total, info: None)
+        self.settings = trainer_settings(config, sct)
         self._check_config()
-        self.out.mkdir(parents=True, exist_ok=True)
-        self._claim_folder()
+        self.config_mapping = config.to_mapping(tuple(self.settings))
+        claim_folder(self.out, "run.json", {"config": self.config_mapping},
+                     "holds a run with another config; choose another --out or the same config")
         self.stages = ResultLog(self.out / "stages.jsonl")
 
     # --- arms and checks -----------------------------------------------------------------------
@@ -61,12 +63,19 @@ class Pipeline:
         """The models to train: the recipe's one, or one per ``[[arms]]`` entry."""
         data_cot = self.config.data.cot
         if not self.config.arms:
+            try:
+                for stage in self.recipe.stages:
+                    stage.trainer(self.sct)
+            except SctError as exc:
+                raise ConfigError("recipe", f"recipe '{self.recipe.name}': {exc}") from None
             return (Arm(None, self.recipe, data_cot or self.recipe.cot or "none", self.recipe.stages),)
         arms = []
         for index, cfg in enumerate(self.config.arms):
             recipe = self.sct.recipes.get(cfg.recipe)
             try:
                 stages = recipe.stages if cfg.stages is None else tuple(Stage.of(label) for label in cfg.stages)
+                for stage in stages:
+                    stage.trainer(self.sct)
             except SctError as exc:
                 raise ConfigError(f"arms[{index}].stages", str(exc)) from None
             if not stages:
@@ -112,91 +121,85 @@ class Pipeline:
             return "compact"
         return recorded_prompt_style(cfg.path) or DEFAULT_PROMPT_STYLE
 
-    def _claim_folder(self) -> None:
-        marker = self.out / "run.json"
-        wanted = {"config": to_mapping(self.config)}
-        if marker.is_file():
-            if json.loads(marker.read_text(encoding="utf-8")) != json.loads(json.dumps(wanted)):
-                raise SctError(f"{self.out} holds a run with another config; choose another --out or the same config")
-        else:
-            write_json_atomic(marker, wanted)
-
     # --- the stages ---------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
         """Run (or resume) every stage; returns the report (also in ``report.json``)."""
-        from sct_train.runtime import quiet_libraries
+        from sct_train import quiet_libraries
 
         quiet_libraries()
-        domain = self._stage("domain", self._domain)
+        domain = self._stage("domain", DomainResult, lambda task: self._domain())
         cots = list(dict.fromkeys(arm.cot for arm in self.arms))
         single = self.config.arms == ()
-        datas = {cot: self._stage("data" if single else f"data:{cot}", lambda: self._data(domain, cot, single))
+        datas = {cot: self._stage("data" if single else f"data:{cot}", DataResult,
+                                  lambda task: self._data(domain, cot, single))
                  for cot in cots}
         _same_problems(datas)
-        base = self._stage("base", lambda: self._base(list(datas.values())))
+        base = self._stage("base", BaseModel, lambda task: self._base(list(datas.values())))
         trained, finals = self._train_arms(base, datas, single)
-        models = [base, *trained]
-        evaluation = self._stage("eval", lambda: self._evaluate(models, datas[cots[0]]))
+        models: list[Model] = [base, *trained]
+        evaluation = self._stage("eval", EvalResult, lambda task: self._evaluate(models, datas[cots[0]]))
         arms = [] if single else [{"label": arm.label, "recipe": arm.recipe.name, "cot": arm.cot,
-                                   "stages": [s.label for s in arm.stages], "model": final["label"]}
+                                   "stages": [s.label for s in arm.stages], "model": final.label}
                                   for arm, final in zip(self.arms, finals)]
         from .report import write_report
 
-        self.status("report", "writing the report")
-        return write_report(self.out, self.config, self.recipe, domain, datas[cots[0]], models, evaluation,
+        self.sct.emit("note", "report", "writing the report")
+        return write_report(self.out, self.config_mapping, self.recipe, domain, datas[cots[0]], models, evaluation,
                             arms=arms, datasets=list(datas.values()))
 
-    def _train_arms(self, base: dict[str, Any], datas: dict[str, dict[str, Any]],
-                    single: bool) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    def _train_arms(self, base: BaseModel, datas: dict[str, DataResult],
+                    single: bool) -> tuple[list[TrainedModel], list[Model]]:
         """Every arm's stages from ``base``, each (CoT, leading stages) trained once; returns the
         trained models in order and each arm's final model."""
-        trained: dict[tuple[str, tuple[str, ...]], dict[str, Any]] = {}
-        finals = []
+        trained: dict[tuple[str, tuple[str, ...]], TrainedModel] = {}
+        finals: list[Model] = []
         for arm in self.arms:
-            previous = base
+            previous: Model = base
             for index, stage in enumerate(arm.stages, 1):
                 chain = tuple(s.label for s in arm.stages[:index])
                 if (arm.cot, chain) not in trained:
                     name = f"{index}-{stage.label}" if single else f"{arm.cot}/{'+'.join(chain)}"
-                    label = f"{previous['label']}+{stage.label}" if single else f"{arm.cot}: base+{'+'.join(chain)}"
+                    label = f"{previous.label}+{stage.label}" if single else f"{arm.cot}: base+{'+'.join(chain)}"
                     trained[arm.cot, chain] = self._stage(
-                        f"train:{name}", lambda: self._train(stage, name, label, previous, datas[arm.cot]))
+                        f"train:{name}", TrainedModel,
+                        lambda task: self._train(stage, name, label, previous, datas[arm.cot], task))
                 previous = trained[arm.cot, chain]
             finals.append(previous)
         return list(trained.values()), finals
 
-    def _stage(self, name: str, work: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+    def _stage(self, name: str, kind: type[R], work: Callable[[ProgressTask], R]) -> R:
+        """The stage ``name``'s record: from ``stages.jsonl`` when it ran before, else made by
+        ``work`` (reporting on its progress task) and logged."""
         if name in self.stages:
-            self.status(name, "done before (resumed)")
-            return self.stages.records[name]["result"]
-        self.status(name, "running")
-        result = work()
-        self.stages.append({"id": name, "result": result})
-        self.status(name, "done")
+            self.sct.emit("note", name, "done before (resumed)")
+            return kind.from_json(self.stages.records[name]["result"])
+        task = self.sct.progress(name, unit="step" if name.startswith("train:") else "")
+        result = work(task)
+        self.stages.append({"id": name, "result": result.to_json()})
+        task.finish()
         return result
 
-    def _domain(self) -> dict[str, Any]:
+    def _domain(self) -> DomainResult:
         folder = self.out / "domain"
         folder.mkdir(exist_ok=True)
         cfg = self.config.domain
         if cfg.induce_model:
             return self._induce(folder)
-        from sct_data.domain_mix import domain_text_of
+        from sct_data import domain_text_of
 
         text = domain_text_of(self.sct, cfg.name)
         domain = self.sct.parse_domain(text, cfg.name)
         (folder / "domain.pddl").write_text(text, encoding="utf-8")
         builtin = not Path(cfg.name).is_file()
-        return {"name": domain.name, "source": "built-in" if builtin else "file", "file": str(folder / "domain.pddl"),
-                "generator": builtin, "seeds": []}
+        return DomainResult(name=domain.name, source="built-in" if builtin else "file", file=str(folder / "domain.pddl"),
+                            generator=builtin)
 
-    def _induce(self, folder: Path) -> dict[str, Any]:
-        from sct_induce import InductionOptions, induce, load_input
-        from sct_induce.problems import build_problem
+    def _induce(self, folder: Path) -> DomainResult:
+        from sct_induce import InductionOptions, build_problem, induce, load_input
 
         cfg = self.config.domain
-        description = _read(cfg.description) if cfg.description else ""
-        source = load_input(description, _read(cfg.demos), cfg.demos)
+        description = read_text(cfg.description) if cfg.description else ""
+        source = load_input(description, read_text(cfg.demos), cfg.demos)
         result = induce(self.sct, self.sct.model(cfg.induce_model), source, InductionOptions(max_repairs=cfg.max_repairs))
         write_json_atomic(folder / "induction.json", result.to_dict())
         if not result.success:
@@ -209,50 +212,46 @@ class Pipeline:
             path = folder / f"seed-{index:02d}.pddl"
             path.write_text(self.sct.write_problem(problem, result.domain), encoding="utf-8")
             seeds.append(str(path))
-        return {"name": result.domain.name, "source": "induced", "file": str(folder / "domain.pddl"),
-                "generator": False, "seeds": seeds, "model": cfg.induce_model}
+        return DomainResult(name=result.domain.name, source="induced", file=str(folder / "domain.pddl"),
+                            generator=False, seeds=tuple(seeds), model=cfg.induce_model)
 
-    def _data(self, domain: dict[str, Any], cot: str, single: bool) -> dict[str, Any]:
-        from sct_data import BuildConfig, build_dataset
-        from sct_data.domain_mix import single_domain_mix
+    def _data(self, domain: DomainResult, cot: str, single: bool) -> DataResult:
+        from sct_data import BuildConfig, build_dataset, single_domain_mix
 
         cfg = self.config.data
-        name = self.config.domain.name if domain["generator"] else domain["file"]
         if cfg.mix == "paper":
             from sct_data import PAPER_MIX
 
             mix = PAPER_MIX if cfg.n == PAPER_MIX.train else PAPER_MIX.scaled(cfg.n)
         else:
-            generated = domain["generator"]  # a suite's families draw the problems; else random walks
-            mix = single_domain_mix(name, tuple(domain["seeds"]), "auto", cfg.n, cfg.held_out, cfg.buckets,
-                                    cfg.min_length, cfg.max_length, cfg.seed, 10, "changed",
-                                    suite=cfg.suite if generated else None,
-                                    distribution="natural" if generated and cfg.lengths == "natural" else "weighted")
+            generated = domain.generator  # a suite's families draw the problems; else random walks
+            mix = single_domain_mix(
+                self.sct, domain=self.config.domain.name if generated else domain.file, problems=domain.seeds,
+                sampler="auto", n=cfg.n, held_out=cfg.held_out, weights=cfg.buckets, min_length=cfg.min_length,
+                max_length=cfg.max_length, seed=cfg.seed, scramble=10, goal="changed",
+                suite=cfg.suite if generated else None,
+                distribution="natural" if generated and cfg.lengths == "natural" else "weighted")
         folder = self.out / "data" if single else self.out / "data" / cot
         arm = next(arm for arm in self.arms if arm.cot == cot)
-
-        def progress(phase: str, done: int, total: int) -> None:
-            self.progress("data" if single else f"data:{cot}", done, total, phase)
-
         config = BuildConfig(mix=mix, cot=cot, model=self.cot_author(arm), suboptimal=cfg.suboptimal,
                              repeats=cfg.repeats, prompt_style=self.prompt_style)
-        result = build_dataset(folder, config, workers=cfg.workers, progress=progress)
+        result = build_dataset(self.sct, folder, config, workers=cfg.workers)
         splits = [row["split"] for row in result.rows]
-        return {"folder": str(folder), "cot": cot, "prompt_style": self.prompt_style,
-                "train": splits.count("train"), "held_out": splits.count("held_out")}
+        return DataResult(folder=str(folder), cot=cot, prompt_style=self.prompt_style,
+                          train=splits.count("train"), held_out=splits.count("held_out"))
 
-    def _base(self, datas: list[dict[str, Any]]) -> dict[str, Any]:
+    def _base(self, datas: list[DataResult]) -> BaseModel:
         cfg = self.config.base_model
         if cfg.path:
-            return {"label": "base", "model": cfg.path, "built": False}
-        from sct_hf.tiny import build_tiny_model
-        from sct_train.rows import load_rows
+            return BaseModel(label="base", model=cfg.path, built=False)
+        from sct_hf import build_tiny_model
+        from sct_train import load_rows
 
         from sct_sdk.prompts import record_prompt_style
 
         folder, staging = self.out / "models" / "base", self.out / "models" / "base.tmp"
         shutil.rmtree(staging, ignore_errors=True)
-        rows = [row for data in datas for row in load_rows(data["folder"], "train")]
+        rows = [row for data in datas for row in load_rows(data.folder, "train")]
         texts = [m["content"] for row in rows for m in row["messages"]]
         build_tiny_model(staging, texts, tokenizer=cfg.tokenizer, vocab_size=cfg.vocab_size, hidden_size=cfg.hidden_size,
                          num_layers=cfg.num_layers, num_heads=cfg.num_heads,
@@ -260,61 +259,42 @@ class Pipeline:
         record_prompt_style(staging, self.prompt_style)
         shutil.rmtree(folder, ignore_errors=True)
         os.replace(staging, folder)
-        return {"label": "base", "model": str(folder), "built": True, "parameters": _parameters(folder),
-                "tokenizer": cfg.tokenizer}
+        return BaseModel(label="base", model=str(folder), built=True, parameters=_parameters(folder),
+                         tokenizer=cfg.tokenizer)
 
-    def _train(self, stage: Stage, name: str, label: str, previous: dict[str, Any],
-               data: dict[str, Any]) -> dict[str, Any]:
-        from sct_train.dpo import train_dpo
-        from sct_train.rl import train_rl
-        from sct_train.runtime import progress_info
-        from sct_train.sft import train_sft
+    def _train(self, stage: Stage, name: str, label: str, previous: Model, data: DataResult,
+               task: ProgressTask) -> TrainedModel:
+        trainer = self.sct.trainers.get(stage.kind)
+        output_dir = str(self.out / "models" / name)
+        fields = {"model": previous.model, "data": data.folder, "output_dir": output_dir}
+        if stage.objective is not None:
+            fields["objective"] = stage.objective
+        result = trainer.train(replace(self.settings[stage.kind], **fields), self.sct, task)
+        return TrainedModel.of(result, label=label, stage=stage.label, start=previous.label, output_dir=output_dir)
 
-        settings = self.config.trainer(stage.kind, previous["model"], data["folder"],
-                                       str(self.out / "models" / name))
-        if stage.kind == "rl":
-            settings = replace(settings, objective=stage.objective)
-
-        def progress(step: int, total: int, logs: dict[str, Any]) -> None:
-            self.progress(f"train:{name}", step, total, progress_info(logs))
-
-        if stage.kind == "sft":
-            summary = train_sft(settings, progress=progress)
-        elif stage.kind == "rl":
-            summary = train_rl(settings, self.sct, progress=progress)
-        else:
-            summary = train_dpo(settings, self.sct, progress=progress)
-        return {"label": label, "model": summary["model"], "stage": stage.label, "from": previous["label"],
-                "output_dir": settings.output_dir,
-                "global_step": summary["global_step"], "train_loss": summary["train_loss"],
-                "throughput": summary["throughput"], "log": summary["log"], "dual_log": summary.get("dual_log")}
-
-    def _evaluate(self, models: list[dict[str, Any]], data: dict[str, Any]) -> dict[str, Any]:
+    def _evaluate(self, models: list[Model], data: DataResult) -> EvalResult:
+        """Every model on the held-out split and the suites (one progress task per model and source)."""
         from sct_eval import EvalOptions, Method, evaluate
 
         cfg = self.config.eval
         evaluated = models if cfg.base or len(models) == 1 else models[1:]
-        specs = [m["model"] for m in evaluated] + list(cfg.models)
+        specs = [m.model for m in evaluated] + list(cfg.models)
         method = Method.of(self.recipe.method, cfg.k)
-
-        def progress(label: str, done: int, total: int) -> None:
-            self.progress("eval", done, total, label)
-
-        result = evaluate(self.sct, specs, [data["folder"], *cfg.suites], [method], self.out / "eval", n=cfg.n,
-                          options=EvalOptions(max_tokens=cfg.max_tokens, concurrency=1), progress=progress,
+        result = evaluate(self.sct, specs, [data.folder, *cfg.suites], [method], self.out / "eval", n=cfg.n,
+                          options=EvalOptions(max_tokens=cfg.max_tokens, concurrency=1),
                           plots=False,  # the report draws its own, with the models' labels
-                          names={m["model"]: m["label"] for m in models})
-        return {"folder": str(result.out), "summary": result.summary,
-                "files": {k: str(v) for k, v in result.files.items()}}
+                          names={m.model: m.label for m in models})
+        return EvalResult(folder=str(result.out), summary=result.summary,
+                          files={k: str(v) for k, v in result.files.items()})
 
 
-def _same_problems(datas: dict[str, dict[str, Any]]) -> None:
+def _same_problems(datas: dict[str, DataResult]) -> None:
     """Arms compare CoT writers on the same problems: every dataset must hold the same ones."""
-    from sct_train.rows import load_rows
+    from sct_train import load_rows
 
     if len(datas) < 2:
         return
-    seen = {cot: [(r["id"], r["problem_pddl"]) for split in ("train", "held_out") for r in load_rows(d["folder"], split)]
+    seen = {cot: [(r["id"], r["problem_pddl"]) for split in ("train", "held_out") for r in load_rows(d.folder, split)]
             for cot, d in datas.items()}
     first, *others = seen
     for cot in others:
@@ -334,10 +314,3 @@ def _parameters(folder: Path) -> int:
                 count *= n
             total += count
     return total
-
-
-def _read(path: str) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read file: {exc.strerror}") from None

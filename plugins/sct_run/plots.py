@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .results import TrainedModel
 
 
 def plot_results(runs: list[dict], suites: list[str], path: Path) -> Path:
@@ -29,24 +33,23 @@ def plot_results(runs: list[dict], suites: list[str], path: Path) -> Path:
     return path
 
 
-def plot_training(models: list[dict], path: Path) -> Path:
-    """One panel per trained stage: its logged curves against the optimizer step."""
+def plot_training(models: list["TrainedModel"], path: Path) -> Path:
+    """One panel per trained model with a log: its stage's curves against the optimizer step."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .report import CURVES
+    from .report import CURVES, DEFAULT_CURVES
 
-    stages = [m for m in models[1:] if m.get("log")]
+    stages = [m for m in models if m.log]
     fig, axes = plt.subplots(1, max(1, len(stages)), figsize=(5 * max(1, len(stages)), 3.4), squeeze=False)
     for ax, m in zip(axes[0], stages):
-        kind = m["stage"].split("-")[0]
-        for key in CURVES[kind]:
-            points = [(e["step"], e[key]) for e in m["log"] if key in e and "step" in e]
+        for key in CURVES.get(m.kind, DEFAULT_CURVES):
+            points = [(e["step"], e[key]) for e in m.log if key in e and "step" in e]
             if points:
                 ax.plot(*zip(*points), label=key, marker="." if len(points) < 30 else None)
-        ax.set_title(m["label"])
+        ax.set_title(m.label)
         ax.set_xlabel("optimizer step")
         if ax.lines:
             ax.legend(fontsize=7)

@@ -6,49 +6,51 @@ import json
 from pathlib import Path
 from typing import Any
 
-from sct_sdk.configs import to_mapping
 from sct_sdk.files import write_text_atomic
 from sct_sdk.recipes import Recipe
 
-from .config import RunConfig
+from .results import BaseModel, DataResult, DomainResult, EvalResult, Model, TrainedModel
 
-#: training-log keys plotted and tabulated, per stage kind
+#: training-log keys plotted and tabulated, per stage kind (another kind: its loss)
 CURVES = {"sft": ("loss",), "dpo": ("loss", "rewards/margins"),
           "rl": ("reward", "rewards/goal_fraction_reward/mean", "rewards/constraint_cost/mean", "cpo/multiplier", "kl")}
+DEFAULT_CURVES = ("loss",)
 
 
-def write_report(out: Path, config: RunConfig, recipe: Recipe, domain: dict, data: dict, models: list[dict],
-                 evaluation: dict, arms: list[dict] | None = None, datasets: list[dict] | None = None) -> dict[str, Any]:
-    """Write the report files into ``out``; returns ``report.json``'s content.  ``arms``: the
+def write_report(out: Path, config: dict[str, Any], recipe: Recipe, domain: DomainResult, data: DataResult,
+                 models: list[Model], evaluation: EvalResult, arms: list[dict] | None = None,
+                 datasets: list[DataResult] | None = None) -> dict[str, Any]:
+    """Write the report files into ``out``; returns ``report.json``'s content.  ``config``: the
+    run config's mapping; ``models``: the base model, then the trained ones; ``arms``: the
     ``[[arms]]`` of a comparison (label, recipe, cot, stages and the label of its final model);
     ``datasets``: every training set built (one per CoT writer)."""
-    labels = {m["model"]: m["label"] for m in models}
-    runs = [{**run, "label": labels.get(run["model"], run["label"])} for run in evaluation["summary"]["runs"]]
+    labels = {m.model: m.label for m in models}
+    runs = [{**run, "label": labels.get(run["model"], run["label"])} for run in evaluation.summary["runs"]]
     report = {
         "recipe": {"name": recipe.name, "description": recipe.description, "cot": recipe.cot, "stages": [s.label for s in recipe.stages],
                    "method": recipe.method},
-        "config": to_mapping(config),
-        "domain": domain,
-        "data": data,
-        "models": [{k: v for k, v in m.items() if k != "log"} for m in models],
-        "suites": evaluation["summary"]["suites"],
+        "config": config,
+        "domain": domain.to_json(),
+        "data": data.to_json(),
+        "models": [{k: v for k, v in m.to_json().items() if k != "log"} for m in models],
+        "suites": evaluation.summary["suites"],
         "results": runs,
         "arms": arms or [],
-        "datasets": datasets or [data],
+        "datasets": [d.to_json() for d in datasets or [data]],
         "files": {"markdown": str(out / "report.md"), "json": str(out / "report.json"),
                   "results_png": str(out / "results.png"), "training_png": str(out / "training.png"),
-                  "eval": evaluation["folder"]},
+                  "eval": evaluation.folder},
     }
     from .plots import plot_results, plot_training
 
     plot_results(runs, report["suites"], out / "results.png")
-    plot_training(models, out / "training.png")
+    plot_training(models[1:], out / "training.png")
     write_text_atomic(out / "report.json", json.dumps(report, indent=2, default=str) + "\n")
     write_text_atomic(out / "report.md", markdown(report, models))
     return report
 
 
-def markdown(report: dict[str, Any], models: list[dict]) -> str:
+def markdown(report: dict[str, Any], models: list[Model]) -> str:
     """The report as markdown: setup, results (success rate / progress score / tokens), training."""
     recipe, data, domain, arms = report["recipe"], report["data"], report["domain"], report["arms"]
     lines = [f"# sct run: {recipe['name']}", "", recipe["description"], "",
@@ -86,24 +88,25 @@ def markdown(report: dict[str, Any], models: list[dict]) -> str:
     lines += ["", "## What each stage added", ""] + stage_gains(report["results"], suites, models)
     lines += ["", "## Training", "", "| stage | steps | seconds | tokens/s | " + " | ".join(_all_curve_keys()) + " |",
               "|---|---|---|---|" + "---|" * len(_all_curve_keys())]
-    for m in models[1:]:
-        t = m["throughput"]
-        last = _last_values(m["log"])
+    trained = [m for m in models if isinstance(m, TrainedModel)]
+    for m in trained:
+        t = m.throughput
+        last = _last_values(m.log)
         values = [f"{last[k]:.4g}" if k in last else "-" for k in _all_curve_keys()]
         rate = t.get("tokens_per_second")
-        lines.append(f"| {m['label']} | {m['global_step']} | {t['seconds']:.0f} | {'-' if rate is None else f'{rate:.0f}'} | "
+        lines.append(f"| {m.label} | {m.global_step} | {t['seconds']:.0f} | {'-' if rate is None else f'{rate:.0f}'} | "
                      + " | ".join(values) + " |")
-    lines += [""] + [line for m in models[1:] if (line := constraint_line(m))]
+    lines += [""] + [line for m in trained if (line := constraint_line(m.label, m.log))]
     lines += ["", "Last logged value of each quantity; curves in `training.png`, every step in each stage's "
               "`train.json` (RL: `dual.jsonl` holds the multiplier per step).", "",
               "![results](results.png)", "", "![training](training.png)", ""]
     return "\n".join(lines)
 
 
-def _base_line(base: dict) -> str:
-    if not base.get("built"):
-        return f"`{base['model']}`"
-    return f"built here ({base['parameters']:,} parameters, {base.get('tokenizer', 'bpe')} tokenizer)"
+def _base_line(base: BaseModel) -> str:
+    if not base.built:
+        return f"`{base.model}`"
+    return f"built here ({base.parameters:,} parameters, {base.tokenizer or 'bpe'} tokenizer)"
 
 
 def arms_table(arms: list[dict], results: list[dict], suites: list[str]) -> list[str]:
@@ -121,13 +124,13 @@ def arms_table(arms: list[dict], results: list[dict], suites: list[str]) -> list
     return lines + [""]
 
 
-def stage_gains(results: list[dict], suites: list[str], models: list[dict] = ()) -> list[str]:
+def stage_gains(results: list[dict], suites: list[str], models: list[Model] = ()) -> list[str]:
     """One line per training stage: its change in success rate and progress score against the
-    model it started from (``models``' ``from``, else the label before the last ``+``), overall
-    and per suite; a stage that improved nothing says so."""
+    model it started from (a trained model's ``from_``, else the label before the last ``+``),
+    overall and per suite; a stage that improved nothing says so."""
     lines = []
     by_label = {run["label"]: run for run in results}
-    starts = {m["label"]: m["from"] for m in models if m.get("from")}
+    starts = {m.label: m.from_ for m in models if isinstance(m, TrainedModel)}
     for run in results:
         start = starts.get(run["label"]) or run["label"].rpartition("+")[0]
         previous = by_label.get(start)
@@ -147,10 +150,10 @@ def stage_gains(results: list[dict], suites: list[str], models: list[dict] = ())
     return lines or ["- no training stage"]
 
 
-def constraint_line(model: dict) -> str:
-    """For a CPO stage: the constraint cost early and late in training against its limit d,
-    and where the multiplier went; empty for other stages."""
-    steps = [e for e in model.get("log", []) if isinstance(e.get("cpo/cost"), (int, float))]
+def constraint_line(label: str, log: list[dict]) -> str:
+    """For a CPO stage (its ``label`` and training ``log``): the constraint cost early and late
+    in training against its limit d, and where the multiplier went; empty for other stages."""
+    steps = [e for e in log if isinstance(e.get("cpo/cost"), (int, float))]
     if not steps:
         return ""
     tenth = max(1, len(steps) // 10)
@@ -160,7 +163,7 @@ def constraint_line(model: dict) -> str:
     limit = steps[-1]["cpo/cost_limit"]
     trend = "fell" if late < early else "did not fall"
     where = "within" if late <= limit else "above"
-    return (f"- `{model['label']}` constraint: mean cost C per completion {early:.2f} over the first "
+    return (f"- `{label}` constraint: mean cost C per completion {early:.2f} over the first "
             f"{tenth} logged steps, {late:.2f} over the last {tenth} ({trend}; {where} the limit d = {limit:g}); "
             f"multiplier {multipliers[0]:.2f} -> {multipliers[-1]:.2f} (highest {max(multipliers):.2f})")
 

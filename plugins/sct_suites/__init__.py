@@ -8,8 +8,7 @@ See docs/suites.md.
 
 from __future__ import annotations
 
-from .suites import PAPER_BUCKETS, Bucket, Suite, SuiteTask, bucket_of
-from .tasks import CertifiedTask
+from sct_sdk.suites import PAPER_BUCKETS, Bucket, CertifiedTask, Suite, SuiteTask, TaskFamily, bucket_of
 
 
 def get_suite(name: str) -> Suite:
@@ -35,4 +34,5 @@ def build_suite(name: str, n: int | None = None, seed: int = 0, **options) -> li
     return list(suite.tasks(n, seed))
 
 
-__all__ = ["Bucket", "CertifiedTask", "PAPER_BUCKETS", "Suite", "SuiteTask", "bucket_of", "build_suite", "get_suite"]
+__all__ = ["Bucket", "CertifiedTask", "PAPER_BUCKETS", "Suite", "SuiteTask", "TaskFamily", "bucket_of", "build_suite",
+           "get_suite"]

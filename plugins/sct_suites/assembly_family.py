@@ -19,13 +19,11 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 
-from sct_sdk.model import Atom, Plan, Step
+from sct_sdk.model import Atom, Step
 
-from .piles import lift_step, objects_above, pile_atoms, place_step, random_piles
-from .tasks import CertifiedTask, make_problem
+from .piles import ROBOT, PilesFamily, Scene, lift_step, move, objects_above, pile_atoms, random_piles
 from .vocabulary import FACTORY_FURNITURE, FACTORY_OBJECTS, pddl_name
 
-ROBOT = "robot"
 STATION = pddl_name("assembly table")
 
 
@@ -47,9 +45,7 @@ def assembly_plan(support: dict[str, str], order: list[str], furniture: list[str
     steps: list[Step] = []
     for j, part in enumerate(order):
         for above in reversed(objects_above(support, part)):
-            steps.append(lift_step(above, support[above], furniture, ROBOT))
-            steps.append(place_step(above, storage[0], furniture, ROBOT))
-            support[above] = storage[0]
+            steps += move(support, above, storage[0], furniture)
         steps.append(lift_step(part, support[part], furniture, ROBOT))
         if j == 0:
             steps.append(Step("mount", (part, STATION, ROBOT)))
@@ -60,14 +56,12 @@ def assembly_plan(support: dict[str, str], order: list[str], furniture: list[str
 
 
 @dataclass(frozen=True)
-class AssemblyFamily:
+class AssemblyFamily(PilesFamily):
     name: str = "machine-parts-assembly"
-    domain_file: str = "machine-parts-assembly.pddl"
     min_length: int = 2
-    max_length: int = 80
-    list_objects: str = "name"
+    kind = "assembly"
 
-    def draw(self, rng: random.Random, target: int) -> CertifiedTask:
+    def scene(self, rng: random.Random, target: int) -> Scene:
         k = max(1, min(20, round(target / rng.uniform(2.4, 3.4))))
         distractors = rng.randint(0, max(0, min(8, target // 6)))
         parts = rng.sample(FACTORY_OBJECTS, k + distractors)
@@ -75,12 +69,8 @@ class AssemblyFamily:
         storage = [pddl_name(f) for f in rng.sample([f for f in FACTORY_FURNITURE if pddl_name(f) != STATION], 3)]
         furniture = [STATION, *storage]
         support = random_piles(rng, parts, storage, new_pile=rng.uniform(0.25, 0.6))
-        static = {Atom("robot", (ROBOT,)), Atom("station", (STATION,))}
-        static |= {Atom("furniture", (f,)) for f in furniture} | {Atom("part", (p,)) for p in parts}
-        init = static | {Atom("hand_free", (ROBOT,))} | pile_atoms(support, furniture)
-        goal = {Atom("mounted", (order[0], STATION)), Atom("hand_free", (ROBOT,))}
-        goal |= {Atom("assembled", (order[j], order[j - 1])) for j in range(1, k)}
-        problem = make_problem("assembly", "machine-parts-assembly", [ROBOT, *furniture, *parts], init, goal)
-        plan = assembly_plan(support, order, furniture)
-        assert len(plan) == 2 * k + 2 * len(set_aside(support, order))
-        return CertifiedTask(self.name, problem, Plan(tuple(plan)), "closed-form:assembly")
+        init = {Atom("station", (STATION,))} | {Atom("furniture", (f,)) for f in furniture}
+        init |= {Atom("part", (p,)) for p in parts} | pile_atoms(support, furniture)
+        goal = {Atom("mounted", (order[0], STATION))} | {Atom("assembled", (order[j], order[j - 1])) for j in range(1, k)}
+        return Scene([*furniture, *parts], init, goal, assembly_plan(support, order, furniture),
+                     2 * k + 2 * len(set_aside(support, order)))

@@ -13,10 +13,11 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from sct_sdk.model import Atom, Plan, Problem, Step
+from sct_sdk.suites import CertifiedTask
 
 from .blocks_optimal import TABLE, Move, SearchBudgetExceeded, optimal_moves, well_placed
 from .piles import lift_step, pile_atoms, place_step
-from .tasks import CertifiedTask, make_problem
+from .tasks import make_problem
 
 ROBOT = "r0"
 TABLE_NAME = "t1"

@@ -8,12 +8,12 @@ from typing import Any
 
 from sct_sdk.errors import SctError
 from sct_sdk.model import Domain
+from sct_sdk.suites import Suite
 
 from .assembly_family import AssemblyFamily
 from .blocks_families import AlignFamily, BlocksFamily
 from .lab_family import LabFamily
 from .room_family import RoomFamily
-from .suites import Suite
 
 DOMAIN_FILES = (
     "blocksworld.pddl", "blocksworld-align.pddl", "reorganize-room.pddl",
@@ -38,10 +38,13 @@ class BuiltinDomain:
     def name(self) -> str:
         return self.filename.removesuffix(".pddl")
 
-    def load_domain(self, **options: Any) -> Domain:
-        from sct_pddl.api import parse_domain
+    def text(self) -> str:
+        return domain_text(self.filename)
 
-        return parse_domain(domain_text(self.filename), f"sct_suites/domains/{self.filename}")
+    def load_domain(self, **options: Any) -> Domain:
+        from sct_pddl import parse_domain
+
+        return parse_domain(self.text(), f"sct_suites/domains/{self.filename}")
 
 
 STACK, UNSTACK, REORDER = BlocksFamily("stack"), BlocksFamily("unstack"), BlocksFamily("reorder")

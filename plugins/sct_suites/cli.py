@@ -9,23 +9,13 @@ from pathlib import Path
 import click
 
 from sct_sdk.errors import SctError
-from sct_sdk.progress_lines import ProgressLines
 
 
-def installed_suites() -> dict:
-    """Every registered problem sampler that is a ``Suite``, by name."""
-    from sct_sdk import default_sct
-
-    from .suites import Suite
-
-    return {s.name: s for s in default_sct().problem_samplers if isinstance(s, Suite)}
-
-
-def find_suite(name: str):
-    suites = installed_suites()
-    if name not in suites:
-        raise SctError(f"unknown suite '{name}' (available: {', '.join(sorted(suites)) or 'none installed'})")
-    return suites[name]
+def find_suite(sct, name: str):
+    """The registered suite ``name`` (``SctError`` naming the installed ones)."""
+    if name not in sct.suites:
+        raise SctError(f"unknown suite '{name}' (available: {', '.join(sct.suites.names()) or 'none installed'})")
+    return sct.suites.get(name)
 
 
 def _stderr():
@@ -43,6 +33,8 @@ def suite_group() -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
 def list_command(as_json: bool) -> None:
     """List the installed suites."""
+    from sct_sdk import default_sct
+
     rows = [{
         "name": s.name,
         "domains": [f.removesuffix(".pddl") for f in s.domain_files],
@@ -51,7 +43,7 @@ def list_command(as_json: bool) -> None:
         "lengths": [s.min_length, s.max_length],
         "default_n": s.default_n,
         "description": s.description,
-    } for s in installed_suites().values()]
+    } for s in default_sct().suites]
     if as_json:
         click.echo(json.dumps(rows, indent=2))
         return
@@ -67,11 +59,8 @@ def list_command(as_json: bool) -> None:
     Console().print(table)
 
 
-def _validator():
+def _validator(sct):
     """A function returning an error message for a plan that fails the ``sct`` validator."""
-    from sct_sdk import default_sct
-
-    sct = default_sct()
     if "sct" not in sct.validators:
         return None
 
@@ -101,19 +90,22 @@ def build_command(name, n, seed, out, min_length, max_length, bucket, no_plot, a
     An interrupted build resumes when run again with the same options.
     Exit status: 0 built, 2 bad input (unknown suite, impossible length target).
     """
+    from sct_sdk import default_sct
+    from sct_sdk.progress import show_progress
+
     from .export import SuiteWriter, plot_distribution
 
-    suite = find_suite(name)
+    sct = default_sct()
+    suite = find_suite(sct, name)
     if min_length is not None or max_length is not None or bucket is not None:
         suite = suite.with_options(min_length=min_length, max_length=max_length, bucket=bucket)
     n = suite.default_n if n is None else n
     out_dir = Path(out) if out is not None else Path("suites") / suite.name
-    writer = SuiteWriter(suite, out_dir, seed)
+    writer = SuiteWriter(sct, suite, out_dir, seed)
     started = time.perf_counter()
     console = _stderr()
-    with ProgressLines(console) as lines:
-        report = writer.build(n, validate=_validator(),
-                              progress=lambda done: lines.update(f"building {suite.name}", done, n))
+    with show_progress(sct, console):
+        report = writer.build(n, validate=_validator(sct))
     elapsed = time.perf_counter() - started
     plot = None if no_plot else plot_distribution(report.rows, suite, out_dir / "distribution.png")
     _print_summary(console, suite, report.rows, elapsed, report.reused)

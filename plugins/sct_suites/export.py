@@ -22,15 +22,17 @@ import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from sct_sdk.errors import SctError
+from sct_sdk.files import claim_folder
 from sct_sdk.listformat import format_plan, format_state
 from sct_sdk.model import Atom, Plan, Step, Task
 from sct_sdk.resultlog import ResultLog
+from sct_sdk.suites import Suite, SuiteTask, domain_text
 
-from .catalog import domain_text
-from .suites import Suite, SuiteTask
+if TYPE_CHECKING:
+    from sct_sdk import Sct
 
 _NUMBERED = re.compile(r"^[a-z]+(\d+)$")
 
@@ -71,9 +73,11 @@ class BuildReport:
 
 
 class SuiteWriter:
-    """Builds ``suite`` into ``out``; resumes a build that stopped part-way."""
+    """Builds ``suite`` into ``out`` with the plugins of ``sct`` (PDDL, domain sources, progress
+    events); resumes a build that stopped part-way."""
 
-    def __init__(self, suite: Suite, out: str | Path, seed: int = 0):
+    def __init__(self, sct: "Sct", suite: Suite, out: str | Path, seed: int = 0):
+        self.sct = sct
         self.suite = suite
         self.out = Path(out)
         self.seed = seed
@@ -83,19 +87,16 @@ class SuiteWriter:
     def manifest(self) -> dict:
         return {"suite": self.suite.name, "seed": self.seed, "options": self.suite.options}
 
-    def _check_manifest(self) -> None:
+    def _claim(self) -> None:
+        """Make ``out`` this build's folder (``suite.json``), or refuse one holding another build."""
         path = self.out / "suite.json"
-        if path.exists():
-            try:
-                old = json.loads(path.read_text(encoding="utf-8"))
-            except ValueError:
-                raise SctError(f"{path}: not a suite manifest (remove it or choose another --out)") from None
-            if old != self.manifest():
-                raise SctError(f"{self.out} holds another build ({old.get('suite')}, seed {old.get('seed')}, "
-                               f"options {old.get('options')}); choose another --out or the same options")
-        else:
-            self.out.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.manifest(), indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        try:
+            old = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+        except ValueError:
+            old = {}  # claim_folder names the unreadable manifest
+        claim_folder(self.out, "suite.json", self.manifest(),
+                     f"holds another build ({old.get('suite')}, seed {old.get('seed')}, options {old.get('options')}); "
+                     "choose another --out or the same options")
 
     def row(self, st: SuiteTask) -> dict:
         family = st.task.family
@@ -119,19 +120,17 @@ class SuiteWriter:
             "plan": plan_list(st.task.plan, style),
         }
 
-    def build(self, n: int, validate: Callable[[Task, Plan], str | None] | None = None,
-              progress: Callable[[int], None] | None = None) -> BuildReport:
-        """Write tasks ``0..n-1`` (those already logged are kept); ``validate`` returns an error
-        message for a plan that fails, which stops the build."""
-        from sct_pddl.api import parse_domain, write_problem
-
-        self._check_manifest()
+    def build(self, n: int, validate: Callable[[Task, Plan], str | None] | None = None) -> BuildReport:
+        """Write tasks ``0..n-1`` (those already logged are kept), reporting progress as
+        ``building <suite>``; ``validate`` returns an error message for a plan that fails,
+        which stops the build."""
+        self._claim()
         domains = {}
         for filename in self.suite.domain_files:
-            text = domain_text(filename)
+            text = domain_text(self.sct, filename)
             (self.out / "domains").mkdir(exist_ok=True)
             (self.out / "domains" / filename).write_text(text, encoding="utf-8")
-            domains[filename.removesuffix(".pddl")] = parse_domain(text, filename)
+            domains[filename.removesuffix(".pddl")] = self.sct.parse_domain(text, filename)
         (self.out / "problems").mkdir(exist_ok=True)
         (self.out / "plans").mkdir(exist_ok=True)
         log = ResultLog(self.out / "suite.jsonl")
@@ -139,6 +138,7 @@ class SuiteWriter:
             raise SctError(f"{self.out} already holds {len(log)} tasks of this build; ask for --n {len(log)} or more, "
                            "or choose another --out")
         report = BuildReport(self.out, [], reused=len(log))
+        progress = None  # starts with the first task, so that a task out of reach is all a build reports
         for index in range(n):
             task_id = f"{self.suite.name}-{index:04d}"
             if task_id not in log:
@@ -148,12 +148,15 @@ class SuiteWriter:
                     error = validate(Task(domain, st.task.problem), st.task.plan)
                     if error:
                         raise SctError(f"{task_id}: the certified plan does not validate: {error}")
-                (self.out / "problems" / f"{task_id}.pddl").write_text(write_problem(st.task.problem, domain), encoding="utf-8")
+                (self.out / "problems" / f"{task_id}.pddl").write_text(self.sct.write_problem(st.task.problem, domain),
+                                                                       encoding="utf-8")
                 (self.out / "plans" / f"{task_id}.plan").write_text(
                     "".join(f"{step}\n" for step in st.task.plan) + f"; optimal length = {st.length}\n", encoding="utf-8")
                 log.append(self.row(st))
-            if progress is not None:
-                progress(index + 1)
+            progress = progress or self.sct.progress(f"building {self.suite.name}", n)
+            progress.update(index + 1)
+        if progress is not None:
+            progress.finish()
         report.rows = sorted(log, key=lambda r: r["index"])
         return report
 

@@ -18,13 +18,11 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 
-from sct_sdk.model import Atom, Plan, Step
+from sct_sdk.model import Atom, Step
 
-from .piles import lift_step, objects_above, pile_atoms, place_step, random_piles
-from .tasks import CertifiedTask, make_problem
+from .piles import ROBOT, PilesFamily, Scene, move, objects_above, pile_atoms, random_piles
 from .vocabulary import LAB_FURNITURE, LAB_OBJECTS, pddl_name
 
-ROBOT = "robot"
 PLATFORM = pddl_name("experiment bench")
 
 
@@ -41,30 +39,21 @@ def retrieval_plan(support: dict[str, str], required: list[str], furniture: list
     need = set(required)
     storage = [f for f in furniture if f != PLATFORM]
     steps: list[Step] = []
-
-    def move(obj: str, onto: str) -> None:
-        steps.append(lift_step(obj, support[obj], furniture, ROBOT))
-        steps.append(place_step(obj, onto, furniture, ROBOT))
-        support[obj] = onto
-
     for piece in required:
         for above in reversed(objects_above(support, piece)):
-            move(above, PLATFORM if above in need else storage[0])
+            steps += move(support, above, PLATFORM if above in need else storage[0], furniture)
         if support[piece] != PLATFORM:
-            move(piece, PLATFORM)
+            steps += move(support, piece, PLATFORM, furniture)
     steps += [Step("set-up", (piece, PLATFORM, ROBOT)) for piece in required]
     return steps
 
 
 @dataclass(frozen=True)
-class LabFamily:
+class LabFamily(PilesFamily):
     name: str = "prepare-experiment"
-    domain_file: str = "prepare-experiment.pddl"
-    min_length: int = 1
-    max_length: int = 80
-    list_objects: str = "name"
+    kind = "experiment"
 
-    def draw(self, rng: random.Random, target: int) -> CertifiedTask:
+    def scene(self, rng: random.Random, target: int) -> Scene:
         k = max(1, min(20, round(target / rng.uniform(2.8, 3.8))))
         others = rng.randint(1, max(1, min(10, target // 4)))
         pieces = rng.sample(LAB_OBJECTS, k + others)
@@ -72,13 +61,10 @@ class LabFamily:
         furniture = [PLATFORM, *(pddl_name(f) for f in rng.sample([f for f in LAB_FURNITURE if pddl_name(f) != PLATFORM], 3))]
         storage_bias = furniture[1:] * 3 + [PLATFORM]  # most equipment starts in storage
         support = random_piles(rng, pieces, storage_bias, new_pile=rng.uniform(0.25, 0.6))
-        static = {Atom("robot", (ROBOT,)), Atom("platform", (PLATFORM,))}
-        static |= {Atom("furniture", (f,)) for f in furniture} | {Atom("equipment", (e,)) for e in pieces}
-        init = static | {Atom("hand_free", (ROBOT,))} | pile_atoms(support, furniture)
-        goal = {Atom("hand_free", (ROBOT,))}
+        init = {Atom("platform", (PLATFORM,))} | {Atom("furniture", (f,)) for f in furniture}
+        init |= {Atom("equipment", (e,)) for e in pieces} | pile_atoms(support, furniture)
+        goal = set()
         for piece in required:
             goal |= {Atom("on-table", (piece, PLATFORM)), Atom("top", (piece,)), Atom("ready", (piece,))}
-        problem = make_problem("experiment", "prepare-experiment", [ROBOT, *furniture, *pieces], init, goal)
-        plan = retrieval_plan(support, required, furniture)
-        assert len(plan) == optimal_length(support, required)
-        return CertifiedTask(self.name, problem, Plan(tuple(plan)), "closed-form:experiment")
+        return Scene([*furniture, *pieces], init, goal, retrieval_plan(support, required, furniture),
+                     optimal_length(support, required))

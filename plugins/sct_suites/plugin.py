@@ -1,4 +1,4 @@
-"""Hook implementations of the sct_suites plugin: domains, suites (as problem samplers), CLI."""
+"""Hook implementations of the sct_suites plugin: domains, suites, CLI."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ def sct_register_domain_sources(register):
 
 
 @hookimpl
-def sct_register_problem_samplers(register):
+def sct_register_suites(register):
     from .catalog import SUITES
 
     for suite in SUITES:

@@ -21,13 +21,11 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 
-from sct_sdk.model import Atom, Plan, Step
+from sct_sdk.model import Atom, Step
 
-from .piles import clear_objects, lift_step, pile_atoms, place_step, random_piles
-from .tasks import CertifiedTask, make_problem
+from .piles import ROBOT, PilesFamily, Scene, clear_objects, lift_step, pile_atoms, place_step, random_piles
 from .vocabulary import HOUSEHOLD_FURNITURE, HOUSEHOLD_OBJECTS, pddl_name
 
-ROBOT = "robot"
 #: household words that name containers the robot can open, pack and close.
 CONTAINER_WORDS = (
     "basket", "bin", "box", "storagebox", "toybox", "craftbox", "sewingbox", "laundrybox",
@@ -89,14 +87,11 @@ def tidy_plan(init: Room, goal: Room, furniture: list[str], containers: list[str
 
 
 @dataclass(frozen=True)
-class RoomFamily:
+class RoomFamily(PilesFamily):
     name: str = "reorganize-room"
-    domain_file: str = "reorganize-room.pddl"
-    min_length: int = 1
-    max_length: int = 80
-    list_objects: str = "name"
+    kind = "room"
 
-    def draw(self, rng: random.Random, target: int) -> CertifiedTask:
+    def scene(self, rng: random.Random, target: int) -> Scene:
         containers = rng.sample(CONTAINER_WORDS, rng.randint(1, 3))
         n_items = max(1, min(30, round(target / rng.uniform(1.6, 2.4))))
         items = rng.sample([w for w in HOUSEHOLD_OBJECTS if w not in CONTAINER_WORDS], n_items)
@@ -106,16 +101,11 @@ class RoomFamily:
         for item in items:
             goal_place[item] = rng.choice(containers) if rng.random() < 0.35 else rng.choice(furniture)
         goal = Room(goal_place, frozenset(c for c in containers if rng.random() < 0.8))
-        static = {Atom("robot", (ROBOT,))} | {Atom("furniture", (f,)) for f in furniture}
-        static |= {Atom("obj", (o,)) for o in (*items, *containers)}
+        static = {Atom("furniture", (f,)) for f in furniture} | {Atom("obj", (o,)) for o in (*items, *containers)}
         static |= {Atom("item", (i,)) for i in items} | {Atom("container", (c,)) for c in containers}
-        init_atoms = static | {Atom("hand_free", (ROBOT,))} | room_atoms(init, furniture, containers)
-        goal_atoms = {Atom("hand_free", (ROBOT,))} | room_atoms(goal, furniture, containers)
-        goal_atoms -= {a for a in goal_atoms if a.predicate == "top"}  # implied: no goal stacks
-        problem = make_problem("room", "reorganize-room", [ROBOT, *furniture, *containers, *items], init_atoms, goal_atoms)
-        plan = tidy_plan(init, goal, furniture, containers)
-        assert len(plan) == optimal_length(init, goal, containers)
-        return CertifiedTask(self.name, problem, Plan(tuple(plan)), "closed-form:room")
+        goal_atoms = {a for a in room_atoms(goal, furniture, containers) if a.predicate != "top"}  # implied: no goal stacks
+        return Scene([*furniture, *containers, *items], static | room_atoms(init, furniture, containers), goal_atoms,
+                     tidy_plan(init, goal, furniture, containers), optimal_length(init, goal, containers))
 
     @staticmethod
     def _room(rng: random.Random, items: list[str], containers: list[str], furniture: list[str],

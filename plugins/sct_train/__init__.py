@@ -3,7 +3,10 @@
 ``train_sft``, ``train_rl`` and ``train_dpo`` take a settings dataclass (``SFTSettings``,
 ``RLSettings``, ``DPOSettings``; the paper's defaults) and write ``output_dir/final`` (a
 Hugging Face model directory) and ``output_dir/train.json``; a killed run resumes from its
-last checkpoint.  torch, transformers and trl load on first use.  See docs/training.md.
+last checkpoint.  The plugin registers them as the trainers ``sft``, ``rl`` and ``dpo``
+(``TRAINERS``).  ``load_rows`` reads the rows of a dataset; ``quiet_libraries`` silences
+datasets' and transformers' own progress bars.  torch, transformers and trl load on first
+use.  See docs/training.md.
 """
 
 from __future__ import annotations
@@ -14,7 +17,8 @@ from typing import Any
 _EXPORTS = {
     "train_sft": "sft", "train_rl": "rl", "train_dpo": "dpo", "SFTSettings": "settings", "RLSettings": "settings",
     "DPOSettings": "settings", "LoraSettings": "settings", "SamplingSettings": "settings", "DualAscent": "dual",
-    "PAPER_RECIPES": "recipes",
+    "PAPER_RECIPES": "recipes", "TRAINERS": "trainers", "load_rows": "rows", "quiet_libraries": "runtime",
+    "parse_overrides": "cli",
 }
 
 __all__ = sorted(_EXPORTS)

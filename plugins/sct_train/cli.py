@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import json
 import tomllib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from sct_sdk.errors import SctError
-from sct_sdk.progress_lines import ProgressLines
+
+if TYPE_CHECKING:
+    from sct_sdk import Sct
+    from sct_sdk.trainers import Trainer, TrainResult
 
 
 def parse_overrides(pairs: tuple[str, ...]) -> dict[str, Any]:
@@ -39,7 +42,8 @@ def train_group() -> None:
 
 HELP = {
     "sft": "Supervised fine-tuning on the assistant turns of a dataset (loss on the answer only).",
-    "rl": "Online RL with GRPO on rewards from the domain (objective cpo, lccs or success).",
+    "rl": "Online RL with GRPO on rewards from the domain (objective cpo, or X for a registered reward "
+          "function X_reward: lccs, success, ...).",
     "dpo": "DPO on pairs of validated and failed samples mined from the model.",
 }
 HELP_TAIL = ("\n\nWrites OUTPUT_DIR/final (the model), OUTPUT_DIR/train.json and checkpoints; a killed run "
@@ -55,46 +59,46 @@ def _train_command(kind: str):
                   help="Override a config field (TOML value syntax). Repeatable.")
     @click.option("--json", "as_json", is_flag=True, help="Print the training summary as JSON.")
     def command(config_file, overrides, as_json):
+        from sct_sdk import default_sct
         from sct_sdk.configs import from_mapping, merge, read_config_file
+        from sct_sdk.trainers import check_objective
 
-        from .settings import SETTINGS
-
+        sct = default_sct()
+        trainer = sct.trainers.get(kind)
         data = merge(read_config_file(config_file), parse_overrides(overrides))
         try:
-            settings = from_mapping(SETTINGS[kind], data)
+            settings = from_mapping(trainer.settings_type, data)
+            check_objective(trainer, settings, sct)
         except SctError as exc:
             raise SctError(f"{config_file}: {exc}") from None
-        summary = run_training(kind, settings)
+        result = run_training(sct, trainer, settings)
         if as_json:
-            click.echo(json.dumps({k: v for k, v in summary.items() if k != "log"}, indent=2, default=str))
+            click.echo(json.dumps({k: v for k, v in result.to_json().items() if k != "log"}, indent=2, default=str))
         else:
-            click.echo(summary["model"])
+            click.echo(result.model)
 
     return command
 
 
-def run_training(kind: str, settings: Any) -> dict[str, Any]:
+def run_training(sct: "Sct", trainer: "Trainer", settings: Any) -> "TrainResult":
     """Run one trainer with its progress on stderr."""
     from rich.console import Console
 
-    from .dpo import train_dpo
-    from .rl import train_rl
-    from .runtime import progress_info
-    from .sft import train_sft
+    from sct_sdk.progress import show_progress
 
     console = Console(stderr=True)
-    trainer = {"sft": train_sft, "rl": train_rl, "dpo": train_dpo}[kind]
-    with ProgressLines(console, info=True) as lines:
-        lines.start(kind, unit="step")
-        summary = trainer(settings, progress=lambda step, total, logs: lines.update(kind, step, total,
-                                                                                   progress_info(logs)))
-    rate = summary["throughput"]["tokens_per_second"]
-    console.print(f"{kind}: {summary['global_step']} steps, {rate or 0:.0f} tokens/s; model in {summary['model']}",
+    kind = trainer.kind
+    with show_progress(sct, console, info=True):
+        task = sct.progress(kind, unit="step")
+        result = trainer.train(settings, sct, task)
+        task.finish()
+    rate = result.throughput["tokens_per_second"]
+    console.print(f"{kind}: {result.global_step} steps, {rate or 0:.0f} tokens/s; model in {result.model}",
                   markup=False, highlight=False, soft_wrap=True)
-    return summary
+    return result
 
 
-for _kind in ("sft", "rl", "dpo"):
+for _kind in HELP:
     train_group.add_command(_train_command(_kind))
 
 

@@ -11,23 +11,25 @@ prompt with no failed sample gives no pair.  ``pairs.jsonl`` is written one prom
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from sct_sdk import Sct
 from sct_sdk.errors import SctError
 from sct_sdk.resultlog import ResultLog
+from sct_sdk.trainers import TrainResult
 
 from .rows import answer_text, prompt_messages, rows_prompt_style, settings_rows
-from .runtime import (
-    Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
-)
+from .runtime import common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer
 from .settings import DPOSettings
+
+if TYPE_CHECKING:
+    from sct_sdk import Sct
+    from sct_sdk.progress import ProgressTask
 
 PAIRS = "pairs.jsonl"
 
 
-def mine_pairs(settings: DPOSettings, rows: list[dict[str, Any]], sct: Sct,
-               progress: Progress | None = None) -> list[dict[str, Any]]:
+def mine_pairs(settings: DPOSettings, rows: list[dict[str, Any]], sct: "Sct",
+               progress: "ProgressTask | None" = None) -> list[dict[str, Any]]:
     """One record per row (``pair`` is ``None`` when every sample succeeded), logged as it is made."""
     from sct_rewards import DomainRewards
 
@@ -44,7 +46,7 @@ def mine_pairs(settings: DPOSettings, rows: list[dict[str, Any]], sct: Sct,
             samples = [choice["message"]["content"] or "" for choice in reply["choices"]]
             log.append({"id": key, **_pair(rewards, row, samples)})
         if progress is not None:
-            progress(index + 1, len(rows), {"stage": "mining pairs"})
+            progress.update(index + 1, len(rows), info="mining pairs")
     return [log.records[_row_id(row, i)] for i, row in enumerate(rows)]
 
 
@@ -67,11 +69,12 @@ def _pair(rewards: Any, row: dict[str, Any], samples: list[str]) -> dict[str, An
     return {**record, "pair": {"chosen": chosen, "rejected": samples[bad[0][1]], "chosen_from": source}}
 
 
-def train_dpo(settings: DPOSettings, sct: Sct | None = None, progress: Progress | None = None) -> dict[str, Any]:
-    """Mine pairs from ``settings.model`` on ``settings.data``, then train it with DPO.
+def train_dpo(settings: DPOSettings, sct: "Sct", progress: "ProgressTask | None" = None) -> TrainResult:
+    """Mine pairs from ``settings.model`` on ``settings.data`` with the models and validators of
+    ``sct``, then train it with DPO, reporting on ``progress``.
 
     Resumes mining from ``pairs.jsonl`` and training from the newest checkpoint; returns the
-    summary in ``output_dir/train.json``.
+    result also in ``output_dir/train.json``.
     """
     done = finished(settings.output_dir)
     if done is not None:
@@ -79,7 +82,6 @@ def train_dpo(settings: DPOSettings, sct: Sct | None = None, progress: Progress 
     import datasets
     from trl import DPOConfig, DPOTrainer
 
-    sct = sct or Sct()
     rows = settings_rows(settings)
     for column in ("domain", "problem_pddl"):
         if column not in rows[0]:
@@ -99,5 +101,5 @@ def train_dpo(settings: DPOSettings, sct: Sct | None = None, progress: Progress 
                          callbacks=progress_callbacks(progress))
     chosen_from = [pair["chosen_from"] for _, pair in pairs]
     extra = {"rows": len(rows), "pairs": len(pairs), "chosen_from_reference": chosen_from.count("reference"),
-             "prompts_all_succeeded": len(rows) - len(pairs), "prompt_style": rows_prompt_style(rows, settings.model)}
-    return run_trainer(trainer, settings, "dpo", extra)
+             "prompts_all_succeeded": len(rows) - len(pairs)}
+    return run_trainer(trainer, settings, "dpo", rows_prompt_style(rows, settings.model), extra)

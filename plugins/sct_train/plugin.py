@@ -1,8 +1,17 @@
-"""Hook implementations of the sct_train plugin: the paper's recipes, ``sct train``, ``sct recipe``."""
+"""Hook implementations of the sct_train plugin: the trainers, the paper's recipes, ``sct train``,
+``sct recipe``."""
 
 from __future__ import annotations
 
 from sct_sdk import hookimpl
+
+
+@hookimpl
+def sct_register_trainers(sct, register):
+    from .trainers import TRAINERS
+
+    for trainer in TRAINERS:
+        register(trainer)
 
 
 @hookimpl

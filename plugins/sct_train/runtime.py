@@ -9,10 +9,11 @@ import shutil
 import time
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any
 
 from sct_sdk.errors import SctError
 from sct_sdk.files import write_json_atomic
+from sct_sdk.trainers import TrainResult
 
 from .settings import TrainSettings
 
@@ -21,8 +22,8 @@ FINAL = "final"
 #: what a finished stage wrote besides the model (metrics, throughput, settings)
 SUMMARY = "train.json"
 
-#: ``progress(step, total_steps, logs)`` after each logging step
-Progress = Callable[[int, int, dict[str, Any]], None]
+if TYPE_CHECKING:
+    from sct_sdk.progress import ProgressTask
 
 
 def quiet_libraries() -> None:
@@ -100,17 +101,17 @@ def last_checkpoint(output_dir: str | Path) -> Path | None:
     return max(found)[1] if found else None
 
 
-def finished(output_dir: str | Path) -> dict[str, Any] | None:
-    """The summary of a stage that finished in ``output_dir``, else ``None``."""
+def finished(output_dir: str | Path) -> TrainResult | None:
+    """The result of a stage that finished in ``output_dir``, else ``None``."""
     summary = Path(output_dir) / SUMMARY
     if summary.is_file() and (Path(output_dir) / FINAL / "config.json").is_file():
-        return json.loads(summary.read_text(encoding="utf-8"))
+        return TrainResult.from_json(json.loads(summary.read_text(encoding="utf-8")))
     return None
 
 
-def save_final(trainer: Any, output_dir: str | Path, summary: dict[str, Any]) -> Path:
+def save_final(trainer: Any, output_dir: str | Path, result: TrainResult) -> Path:
     """Write the trained model (LoRA merged), its tokenizer and the prompt style it learned
-    (``summary["prompt_style"]``, when known) to ``output_dir/final``, then the summary: a kill
+    (``result.prompt_style``, when known) to ``output_dir/final``, then the summary: a kill
     leaves either no ``train.json`` or a complete model."""
     from sct_sdk.prompts import record_prompt_style
 
@@ -123,11 +124,11 @@ def save_final(trainer: Any, output_dir: str | Path, summary: dict[str, Any]) ->
         model = model.merge_and_unload()
     model.save_pretrained(staging)
     trainer.processing_class.save_pretrained(staging)
-    if summary.get("prompt_style"):
-        record_prompt_style(staging, summary["prompt_style"])
+    if result.prompt_style:
+        record_prompt_style(staging, result.prompt_style)
     shutil.rmtree(final, ignore_errors=True)
     os.replace(staging, final)
-    write_json_atomic(out / SUMMARY, summary)
+    write_json_atomic(out / SUMMARY, result.to_json())
     return final
 
 
@@ -158,8 +159,10 @@ def load_tokenizer(model: str):
     return tokenizer
 
 
-def run_trainer(trainer: Any, settings: Any, kind: str, extra: dict[str, Any]) -> dict[str, Any]:
-    """Train (from the last checkpoint, if any), save ``final/`` and the summary; return it."""
+def run_trainer(trainer: Any, settings: Any, kind: str, prompt_style: str | None, extra: dict[str, Any],
+                dual_log: str | None = None) -> TrainResult:
+    """Train (from the last checkpoint, if any), save ``final/`` (recording ``prompt_style``)
+    and the summary; return the result."""
     from transformers.trainer_callback import PrinterCallback
 
     trainer.remove_callback(PrinterCallback)  # logs go to train.json and the caller's progress
@@ -169,34 +172,29 @@ def run_trainer(trainer: Any, settings: Any, kind: str, extra: dict[str, Any]) -
     output = trainer.train(resume_from_checkpoint=str(checkpoint) if checkpoint else None)
     runtime = time.perf_counter() - started
     history = trainer.state.log_history
-    summary = {
-        "kind": kind,
-        "settings": asdict(settings),
-        "resumed_from": checkpoint.name if checkpoint else None,
-        "global_step": trainer.state.global_step,
-        "train_loss": output.training_loss,
-        "throughput": throughput(history, runtime, start_step),
-        "log": history,
-        "model": str(Path(settings.output_dir) / FINAL),
-        **extra,
-    }
-    save_final(trainer, settings.output_dir, summary)
-    return summary
+    result = TrainResult(kind=kind, model=str(Path(settings.output_dir) / FINAL), global_step=trainer.state.global_step,
+                         train_loss=output.training_loss, throughput=throughput(history, runtime, start_step),
+                         log=history, resumed_from=checkpoint.name if checkpoint else None,
+                         settings=asdict(settings), prompt_style=prompt_style, dual_log=dual_log, extra=extra)
+    save_final(trainer, settings.output_dir, result)
+    return result
 
 
 def progress_info(logs: dict[str, Any]) -> str:
     """A short line for a progress bar from one trainer log entry."""
-    return logs.get("stage") or "  ".join(f"{k} {logs[k]:.3g}" for k in ("loss", "reward", "cpo/multiplier")
-                                          if isinstance(logs.get(k), (int, float)))
+    return "  ".join(f"{k} {logs[k]:.3g}" for k in ("loss", "reward", "cpo/multiplier")
+                     if isinstance(logs.get(k), (int, float)))
 
 
-def progress_callbacks(progress: Progress | None) -> list:
+def progress_callbacks(progress: "ProgressTask | None") -> list:
+    """A ``TrainerCallback`` updating ``progress`` after each logging step (step, total steps,
+    the loss, reward and multiplier as its info)."""
     if progress is None:
         return []
     from transformers import TrainerCallback
 
     class _Progress(TrainerCallback):
         def on_log(self, args, state, control, logs=None, **kwargs):
-            progress(state.global_step, state.max_steps, dict(logs or {}))
+            progress.update(state.global_step, state.max_steps, info=progress_info(dict(logs or {})))
 
     return [_Progress()]

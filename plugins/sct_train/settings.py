@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 from sct_sdk.configs import choice
 from sct_sdk.errors import ConfigError
-from sct_sdk.recipes import RL_OBJECTIVES
 
 PRECISIONS = ("auto", "fp32", "bf16", "fp16")
 SCHEDULERS = ("linear", "cosine", "constant", "constant_with_warmup")
@@ -129,12 +128,13 @@ class RLSettings(TrainSettings):
     ``objective``: ``cpo`` maximises the goal-fraction reward R subject to the expected
     constraint cost C <= ``cost_limit`` (d) by a Lagrange multiplier updated by dual ascent
     (``multiplier_init``, ``multiplier_lr``), with a KL penalty ``beta`` to the reference
-    model; ``lccs`` maximises the LCCS reward (SCT_LCCS); ``success`` the 0/1 success reward.
+    model; any other objective ``X`` maximises the registered reward function ``X_reward``
+    alone (``lccs``: SCT_LCCS; ``success``: the 0/1 success reward; ``sct_train.rl.objectives``).
     ``cost_weight`` is C's lambda (invalid-state weight).  ``num_generations``: completions
     per prompt (GRPO's group).
     """
 
-    objective: str = choice("cpo", *RL_OBJECTIVES)
+    objective: str = "cpo"
     epochs: float = 3.0
     learning_rate: float = 1e-6
     per_device_batch_size: int = 2
@@ -184,5 +184,3 @@ class DPOSettings(TrainSettings):
         if self.beta <= 0:
             raise ConfigError("beta", f"must be > 0, got {self.beta}")
 
-
-SETTINGS = {"sft": SFTSettings, "rl": RLSettings, "dpo": DPOSettings}

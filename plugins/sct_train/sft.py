@@ -3,19 +3,23 @@
 from __future__ import annotations
 
 import random
-from typing import Any, Iterator
+from typing import TYPE_CHECKING, Any, Iterator
+
+from sct_sdk.trainers import TrainResult
 
 from .rows import rows_prompt_style, settings_rows, sft_dataset
-from .runtime import (
-    Progress, common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer,
-)
+from .runtime import common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer
 from .settings import SFTSettings
 
+if TYPE_CHECKING:
+    from sct_sdk.progress import ProgressTask
 
-def train_sft(settings: SFTSettings, progress: Progress | None = None) -> dict[str, Any]:
-    """Fine-tune ``settings.model`` on the assistant turns of ``settings.data``.
 
-    Resumes from the newest checkpoint in ``output_dir``; returns the summary written to
+def train_sft(settings: SFTSettings, progress: "ProgressTask | None" = None) -> TrainResult:
+    """Fine-tune ``settings.model`` on the assistant turns of ``settings.data``, reporting the
+    steps on ``progress``.
+
+    Resumes from the newest checkpoint in ``output_dir``; returns the result also written to
     ``output_dir/train.json`` (the model is in ``output_dir/final``).  A finished run is not
     repeated.
     """
@@ -23,8 +27,7 @@ def train_sft(settings: SFTSettings, progress: Progress | None = None) -> dict[s
     if done is not None:
         return done
     trainer, rows = sft_trainer(settings, progress)
-    return run_trainer(trainer, settings, "sft",
-                       {"rows": len(rows), "prompt_style": rows_prompt_style(rows, settings.model)})
+    return run_trainer(trainer, settings, "sft", rows_prompt_style(rows, settings.model), {"rows": len(rows)})
 
 
 class LengthGroupedBatches:
@@ -61,7 +64,7 @@ class LengthGroupedBatches:
         return iter([i for batch in batches for i in batch])  # cuts this order every batch_size indices
 
 
-def sft_trainer(settings: SFTSettings, progress: Progress | None = None) -> tuple[Any, list[dict[str, Any]]]:
+def sft_trainer(settings: SFTSettings, progress: "ProgressTask | None" = None) -> tuple[Any, list[dict[str, Any]]]:
     """trl's ``SFTTrainer`` for ``settings`` (prompt/completion rows: loss on the completion) and the rows."""
     from trl import SFTConfig, SFTTrainer
 

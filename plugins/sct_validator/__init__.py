@@ -1,6 +1,6 @@
 """sct_validator: the built-in plan validator (PDDL semantics, compiled per task)."""
 
 from .plugin import SctValidator
-from .validator import PlanValidator
+from .validator import ForcedReplay, PlanValidator
 
-__all__ = ["PlanValidator", "SctValidator"]
+__all__ = ["ForcedReplay", "PlanValidator", "SctValidator"]

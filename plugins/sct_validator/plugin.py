@@ -8,7 +8,7 @@ from sct_sdk import hookimpl
 from sct_sdk.model import Plan, Task
 from sct_sdk.validators import ValidationResult
 
-from .validator import PlanValidator
+from .validator import ForcedReplay, PlanValidator
 
 
 class SctValidator:
@@ -39,6 +39,10 @@ class SctValidator:
 
     def validate(self, task: Task, plan: Plan) -> ValidationResult:
         return self.for_task(task).validate(plan)
+
+    def replay(self, task: Task, plan: Plan) -> ForcedReplay:
+        """``plan`` executed past its failing steps (see :meth:`PlanValidator.replay`)."""
+        return self.for_task(task).replay(plan)
 
 
 @hookimpl

@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from sct_sdk.metrics import GoalLiterals
 from sct_sdk.model import Plan, Task
 from sct_sdk.validators import FailureKind, StepFailure, ValidationResult
 
 from .compiled import CompiledTask, GroundAction
+
+
+@dataclass(frozen=True)
+class ForcedReplay:
+    """A plan replayed past its failing steps (:meth:`PlanValidator.replay`)."""
+
+    steps: int  # number of steps in the plan
+    violated: int  # steps that named a ground action whose preconditions failed (applied anyway)
+    outside: int  # steps that named no ground action of the task (skipped: the state stayed)
 
 
 class PlanValidator:
@@ -54,3 +65,22 @@ class PlanValidator:
             goal_fraction=goal.fraction(state),
             cost=cost,
         )
+
+    def replay(self, plan: Plan) -> ForcedReplay:
+        """Forced execution: every step is judged against the state the plan intends.  A step
+        whose preconditions fail counts a violation and its effects are applied anyway; a step
+        that names no ground action (unknown action or object, wrong arity, type, cost) is
+        counted and skipped."""
+        compiled = self.compiled
+        cached = compiled.cache.get
+        state = compiled.init
+        violated = outside = 0
+        for step in plan.steps:
+            action = cached((step.name, step.args)) or compiled.ground(step.name, step.args)
+            if action.__class__ is not GroundAction:
+                outside += 1
+                continue
+            if action.static_failures or not action.pre <= state or not state.isdisjoint(action.neg):
+                violated += 1
+            state = (state - action.delete) | action.add
+        return ForcedReplay(len(plan.steps), violated, outside)

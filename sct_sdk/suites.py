@@ -1,7 +1,11 @@
-"""Evaluation suites: task families, a plan-length distribution, and reproducible building.
+"""Evaluation suites, a component kind of the core: task families, a plan-length distribution,
+and reproducible building.
 
-A ``Suite`` is also a ``ProblemSampler`` (``name`` and ``sample``), so plugins register suites
-through ``sct_register_problem_samplers`` and ``sct suite list`` finds every one of them.
+A plugin registers a ``Suite`` through ``sct_register_suites``; as it is also a
+``ProblemSampler`` (``name`` and ``sample``), ``Sct.problem_samplers`` holds it too.  A suite is
+made of ``TaskFamily`` objects, each drawing tasks of one PDDL domain with certified optimal
+plans; a family's ``domain_file`` (``<name>.pddl``) names the registered domain source
+``<name>``, whose ``text()`` is the domain's PDDL (:func:`domain_text`).
 Task ``i`` of a suite built with seed ``s`` depends only on ``(suite, s, i)`` (its own
 ``random.Random``), so a build is reproducible, resumable and extendable to a larger ``n``.
 """
@@ -10,12 +14,13 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass, field, replace
-from typing import Any, Iterable, Iterator
+from typing import TYPE_CHECKING, Any, Iterable, Iterator, Protocol
 
-from sct_sdk.errors import SctError
-from sct_sdk.model import Domain, Problem
+from .errors import SctError
+from .model import Domain, Plan, Problem
 
-from .tasks import CertifiedTask, TaskFamily
+if TYPE_CHECKING:
+    from .host import Sct
 
 #: attempts per task before a length target is declared out of reach.
 MAX_ATTEMPTS = 400
@@ -43,6 +48,50 @@ def bucket_of(length: int, buckets: Iterable[Bucket] = PAPER_BUCKETS) -> str:
         if b.contains(length):
             return b.label
     raise ValueError(f"length {length} is in no bucket")
+
+
+@dataclass(frozen=True)
+class CertifiedTask:
+    """A problem, one optimal plan, and how optimality was established."""
+
+    family: str
+    problem: Problem
+    plan: Plan
+    #: the optimality certificate, e.g. ``"gupta-nau"`` or ``"astar-optimal"`` (see docs/suites.md).
+    method: str
+
+    @property
+    def length(self) -> int:
+        return len(self.plan)
+
+
+class TaskFamily(Protocol):
+    """Random tasks of one kind, each certified optimal, aimed at a plan length."""
+
+    name: str
+    #: the domain's file name, ``<source>.pddl``: the registered domain source ``<source>``
+    #: gives its text (``DomainSource.text``); the problems' domain is named ``<source>`` too.
+    domain_file: str
+    #: the optimal lengths this family can produce.
+    min_length: int
+    max_length: int
+    #: ``"int"`` when the list format writes objects as integers (Blocksworld), else ``"name"``.
+    list_objects: str
+
+    def draw(self, rng: random.Random, target: int) -> CertifiedTask:
+        """A random task whose optimal length is near ``target`` (not necessarily equal)."""
+        ...
+
+
+def domain_text(sct: "Sct", domain_file: str) -> str:
+    """The PDDL text of a family's ``domain_file``: the ``text()`` of the domain source of
+    ``sct`` named after it (``blocksworld.pddl``: ``blocksworld``)."""
+    name = domain_file.removesuffix(".pddl")
+    source = sct.domain_sources.get(name)
+    if not callable(getattr(source, "text", None)):
+        raise SctError(f"domain source '{name}' has no PDDL text (a text() method), so the tasks of "
+                       f"'{domain_file}' cannot be written or parsed")
+    return source.text()
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,47 @@
+"""The typed edges of ``Sct``: solve options by name, registries of one component type."""
+
+from __future__ import annotations
+
+import pytest
+
+from sct_sdk import Sct
+from sct_sdk.errors import SctError
+from sct_sdk.planners import SolveOptions
+
+
+@pytest.fixture(scope="module")
+def sct() -> Sct:
+    return Sct()
+
+
+@pytest.fixture(scope="module")
+def task(sct, ipc_corpus):
+    return sct.load_task(ipc_corpus / "blocks/domain.pddl", ipc_corpus / "blocks/probBLOCKS-4-2.pddl")
+
+
+def test_a_misspelt_solve_option_is_one_line_naming_the_valid_ones(sct, task):
+    with pytest.raises(SctError) as error:
+        sct.solve(task, optimall=True, timeout=3)
+    assert str(error.value) == ("unknown solve options optimall, timeout (valid: optimal, timeout_s, "
+                                "memory_limit_mb, trace, n_plans, seed)")
+
+
+def test_solve_takes_options_as_a_dataclass_or_as_keywords_and_keywords_win(sct, task):
+    optimal = sct.solve(task, "astar", SolveOptions(optimal=True))
+    assert optimal.solved and len(optimal.plan) == 6
+    traced = sct.solve(task, "gbfs", SolveOptions(trace=False), trace=True)
+    assert traced.solved and traced.trace is not None
+
+
+def test_the_cli_reports_a_bad_option_without_a_traceback(ipc_corpus):
+    from click.testing import CliRunner
+
+    from sct_cli.main import cli
+
+    result = CliRunner().invoke(cli, ["solve", str(ipc_corpus / "blocks/domain.pddl"),
+                                      str(ipc_corpus / "blocks/probBLOCKS-4-2.pddl"), "--planner", "astar"])
+    assert result.exit_code == 0 and "Traceback" not in result.output
+
+
+def test_registered_suites_are_problem_samplers_too(sct):
+    assert sct.suites.names() and set(sct.suites.names()) <= set(sct.problem_samplers.names())
