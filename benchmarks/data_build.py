@@ -102,12 +102,15 @@ def cpu_s() -> float:
 
 
 def timed_build(config, workers: int) -> tuple[float, float, object]:
-    from sct_data import build_dataset
-    from sct_sdk import Sct
+    import importlib
 
+    from sct_data import build_dataset
+    from sct_sdk import Sct, create_plugin_manager
+
+    sct = Sct(create_plugin_manager(plugins=[importlib.import_module(name) for name in config.plugins]))
     with tempfile.TemporaryDirectory(prefix="bench-data-") as out:
         wall, cpu = time.perf_counter(), cpu_s()
-        result = build_dataset(Sct(), out, config, workers=workers)
+        result = build_dataset(sct, out, config, workers=workers)
         return time.perf_counter() - wall, cpu_s() - cpu, result
 
 

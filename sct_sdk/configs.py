@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from .errors import ConfigError, SctError
+from .files import read_text
 
 T = TypeVar("T")
 
@@ -32,10 +33,7 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
     path = Path(path)
     if path.suffix not in (".toml", ".json"):
         raise SctError(f"{path}: a config file is .toml or .json, not '{path.suffix or 'no suffix'}'")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read the config file: {exc.strerror}") from None
+    text = read_text(path)
     if path.suffix == ".json":
         try:
             data = json.loads(text)

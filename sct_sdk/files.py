@@ -63,10 +63,7 @@ def write_json_atomic(path: str | Path, data: Any) -> Path:
 def read_jsonl(path: str | Path) -> list[dict[str, Any]]:
     """The rows of a JSONL file (blank lines skipped); a bad line is reported as ``path:line``."""
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise SctError(f"{path}: cannot read: {exc.strerror}") from None
+    lines = read_text(path).splitlines()
     rows = []
     for number, line in enumerate(lines, 1):
         if line.strip():

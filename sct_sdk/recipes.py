@@ -41,10 +41,10 @@ class Stage:
         trainer = sct.trainers.get(self.kind)
         objectives = trainer.objectives(sct)
         if objectives and self.objective not in objectives:
-            raise SctError(f"a {self.kind} stage needs an objective out of {', '.join(objectives)}, "
+            raise SctError(f"a stage of kind '{self.kind}' needs an objective out of {', '.join(objectives)}, "
                            f"not {self.objective!r}")
         if not objectives and self.objective is not None:
-            raise SctError(f"a {self.kind} stage takes no objective")
+            raise SctError(f"a stage of kind '{self.kind}' takes no objective")
         return trainer
 
     @classmethod

@@ -88,7 +88,7 @@ def test_file_errors_say_where(tmp_path):
         read_config_file(bad_json)
     with pytest.raises(SctError, match=r"a config file is .toml or .json, not '.yaml'"):
         read_config_file(tmp_path / "x.yaml")
-    with pytest.raises(SctError, match=r"missing.toml: cannot read the config file"):
+    with pytest.raises(SctError, match=r"missing.toml: cannot read file"):
         read_config_file(tmp_path / "missing.toml")
     field = tmp_path / "field.toml"
     field.write_text('model = "m"\ndata = "d"\noutput_dir = "o"\nprecision = "fp8"\n')

@@ -10,6 +10,7 @@ from __future__ import annotations
 import ast
 import re
 from pathlib import Path
+from typing import Iterator
 
 import pytest
 
@@ -24,39 +25,37 @@ def floors() -> dict[str, int]:
     return {name: int(floor) for floor, names in FLOOR_ROW.findall(text) for name in names.split(", ")}
 
 
+def absolute_imports(source: str, filename: str) -> Iterator[tuple[int, str]]:
+    """(line, module) of every absolute import in ``source``."""
+    for node in ast.walk(ast.parse(source, filename)):
+        if isinstance(node, ast.Import):
+            yield from ((node.lineno, alias.name) for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            yield node.lineno, node.module
+
+
+def plugin_imports(folder: Path) -> Iterator[tuple[str, str, str]]:
+    """(``file:line``, imported plugin, rest of the module path) for each import of a plugin under ``folder``."""
+    for path in sorted(folder.rglob("*.py")):
+        for line, module in absolute_imports(path.read_text(encoding="utf-8"), str(path)):
+            top, _, rest = module.partition(".")
+            if top in PLUGINS:
+                yield f"{path.relative_to(ROOT)}:{line}", top, rest
+
+
 def imported_plugins(package: str) -> dict[str, str]:
     """Other plugins ``package`` imports -> the first place it does."""
     found: dict[str, str] = {}
-    for path in sorted((ROOT / "plugins" / package).rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.Import):
-                modules = [alias.name for alias in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                modules = [node.module]
-            else:
-                continue
-            for module in modules:
-                top = module.partition(".")[0]
-                if top in PLUGINS and top != package:
-                    found.setdefault(top, f"{path.relative_to(ROOT)}:{node.lineno}")
+    for where, top, _ in plugin_imports(ROOT / "plugins" / package):
+        if top != package:
+            found.setdefault(top, where)
     return found
 
 
 def cross_plugin_private_imports(package: str, source: str, filename: str) -> list[str]:
     """``file:line: module`` for each import in ``source`` of a submodule of a plugin other than ``package``."""
-    found = []
-    for node in ast.walk(ast.parse(source, filename)):
-        if isinstance(node, ast.Import):
-            modules = [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            modules = [node.module]
-        else:
-            continue
-        for module in modules:
-            top, _, rest = module.partition(".")
-            if top in PLUGINS and top != package and rest:
-                found.append(f"{filename}:{node.lineno}: {module}")
-    return found
+    return [f"{filename}:{line}: {module}" for line, module in absolute_imports(source, filename)
+            if module.partition(".")[0] in PLUGINS and module.partition(".")[0] != package and "." in module]
 
 
 def test_the_rule_catches_a_private_import():
@@ -75,12 +74,7 @@ def test_no_plugin_imports_another_plugins_private_module(package):
 
 def test_the_cli_imports_no_plugin_module():
     """``cli/`` reaches plugins only through the hooks (``sct_register_commands``) and ``sct_sdk``."""
-    found = []
-    for path in sorted((ROOT / "cli").rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
-                names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
-                found += [f"{path.relative_to(ROOT)}:{node.lineno}: {n}" for n in names if n.partition(".")[0] in PLUGINS]
+    found = [f"{where}: {top}" for where, top, _ in plugin_imports(ROOT / "cli")]
     assert not found, "\n".join(found)
 
 

@@ -207,8 +207,8 @@ def test_arms_refuse_datasets_that_hold_different_problems(tmp_path):
 @pytest.mark.parametrize("arms, field, message", [
     ([{"label": "a", "stages": ["sft", "ppo"]}], "arms[0].stages", "unknown stage kind 'ppo' (allowed: sft, rl, dpo)"),
     ([{"label": "a", "stages": ["rl-adam"]}], "arms[0].stages",
-     "a rl stage needs an objective out of cpo, goal_fraction, lccs, success, not 'adam'"),
-    ([{"label": "a", "stages": ["sft-cpo"]}], "arms[0].stages", "a sft stage takes no objective"),
+     "a stage of kind 'rl' needs an objective out of cpo, goal_fraction, lccs, success, not 'adam'"),
+    ([{"label": "a", "stages": ["sft-cpo"]}], "arms[0].stages", "a stage of kind 'sft' takes no objective"),
     ([{"label": "a"}, {"label": "a", "cot": "compact"}], "arms", "arm labels repeat: a, a"),
     ([{"label": "a", "cot": "verse"}], "arms[0].cot", "'verse' is not allowed (allowed: symbolic, symbol-only"),
     ([{"label": "a", "recipe": "SCT_PPO"}], None, "unknown recipe 'SCT_PPO'"),
@@ -352,7 +352,7 @@ def test_recipe_list_through_python_m_sct_cli():
 def test_recipe_and_stage_values_are_checked(sct):
     from sct_sdk.recipes import Recipe, Stage
 
-    with pytest.raises(SctError, match="a rl stage needs an objective out of cpo, goal_fraction, lccs, success, not 'ppo'"):
+    with pytest.raises(SctError, match="a stage of kind 'rl' needs an objective out of cpo, goal_fraction, lccs, success, not 'ppo'"):
         Stage("rl", "ppo").trainer(sct)
     with pytest.raises(SctError, match="unknown stage kind 'rlhf' \\(allowed: sft, rl, dpo\\)"):
         Stage("rlhf").trainer(sct)

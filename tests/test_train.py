@@ -329,3 +329,36 @@ def test_cpo_killed_mid_run_resumes_with_its_multiplier(sct, sft_run, plan_data,
     for entry in after[1:]:
         multiplier = max(0.0, multiplier + 0.1 * (entry["cost"] - 0.25))
         assert entry["multiplier"] == pytest.approx(multiplier)
+
+
+def test_an_rl_step_trains_on_its_own_instances_rewards_and_never_the_process_wide_one(
+        sft_run, plan_data, tmp_path, monkeypatch):
+    import sct_sdk
+    import sct_sdk.host
+    from sct_sdk import create_plugin_manager, hookimpl
+
+    scored = []
+
+    def brevity_reward(prompts, completions, **kwargs):
+        scored.append(len(completions))
+        return [-len(str(c)) / 100 for c in completions]
+
+    class Brevity:
+        @hookimpl
+        def sct_register_reward_functions(self, register):
+            register(brevity_reward)
+
+    def refuse():
+        raise AssertionError("the process-wide Sct was asked for")
+
+    monkeypatch.setattr(sct_sdk.host, "_default", None)
+    monkeypatch.setattr(sct_sdk.host, "default_sct", refuse)
+    monkeypatch.setattr(sct_sdk, "default_sct", refuse)
+    sct = Sct(create_plugin_manager(plugins=[Brevity()]))  # the installed plugins and one reward more
+    _, sft = sft_run
+    settings = small(RLSettings, sft.model, plan_data, tmp_path / "rl", objective="brevity", max_steps=1,
+                     sampling=SamplingSettings(max_new_tokens=8))
+    summary = train_rl(settings, sct)
+    assert scored and summary.global_step == 1
+    assert "rewards/brevity_reward/mean" in [e for e in summary.log if "loss" in e][0]
+    assert sct_sdk.host._default is None

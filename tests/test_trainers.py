@@ -95,7 +95,7 @@ def test_rl_objectives_are_those_of_the_registered_reward_functions(sct):
     with_brevity = Sct(create_plugin_manager(plugins=[Brevity()]))
     assert rl.objectives(with_brevity) == ("cpo", "brevity", "goal_fraction", "lccs", "success")
     assert Stage("rl", "brevity").trainer(with_brevity) is with_brevity.trainers.get("rl")
-    with pytest.raises(SctError, match="a rl stage needs an objective out of cpo, goal_fraction, lccs, success, "
+    with pytest.raises(SctError, match="a stage of kind 'rl' needs an objective out of cpo, goal_fraction, lccs, success, "
                                        "not 'brevity'"):
         Stage("rl", "brevity").trainer(sct)
     alone = Sct(create_plugin_manager(plugins=[Brevity()], env={"SCT_DISABLE_PLUGINS": "rewards"}))
@@ -110,9 +110,9 @@ def test_rl_objectives_are_those_of_the_registered_reward_functions(sct):
 def test_stage_kinds_are_the_registered_trainers(sct):
     with pytest.raises(SctError, match="unknown stage kind 'copy' \\(allowed: sft, rl, dpo\\)"):
         Stage("copy").trainer(sct)
-    with pytest.raises(SctError, match="a sft stage takes no objective"):
+    with pytest.raises(SctError, match="a stage of kind 'sft' takes no objective"):
         Stage("sft", "cpo").trainer(sct)
-    with pytest.raises(SctError, match="a rl stage needs an objective out of cpo, goal_fraction, lccs, success, not None"):
+    with pytest.raises(SctError, match="a stage of kind 'rl' needs an objective out of cpo, goal_fraction, lccs, success, not None"):
         Stage.of("rl").trainer(sct)
     plugged = Sct(create_plugin_manager(plugins=[CopyPlugin()]))
     assert isinstance(Stage("copy").trainer(plugged), CopyTrainer)

@@ -71,6 +71,11 @@ class DatasetBuilder:
 
     def preflight(self) -> WorkerContext:
         """Load everything the workers need and check the request (``SctError`` on bad input)."""
+        registered = {getattr(plugin, "__name__", None) for plugin in self.sct.pm.get_plugins()}
+        missing = [name for name in self.config.plugins if name not in registered]
+        if missing:  # workers started afresh would load them, the builder and forked workers would not
+            raise SctError(f"BuildConfig.plugins: {', '.join(missing)} not registered on the Sct that builds the data; "
+                           "make it with Sct(create_plugin_manager(plugins=[...]))")
         ctx = context_for(self.config, self.sct)  # workers forked from here inherit it
         for entry in self.config.mix.entries:
             _ = entry.effective_weights  # raises when no weighted bucket is reachable
