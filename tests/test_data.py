@@ -231,3 +231,14 @@ def test_natural_lengths_keep_the_families_share_of_the_held_out_split(tmp_path,
     assert {r["plan_source"] for r in rows} == {"optimal"} and all(2 <= r["optimal_length"] <= 16 for r in rows)
     with pytest.raises(SctError, match="no suite 'bw-hard-align' draws problems of domain 'blocksworld'"):
         single_domain_mix(sct, domain="blocksworld", n=6, suite="bw-hard-align")
+
+
+def test_plugins_for_fresh_workers_must_be_registered_on_the_builders_instance(tmp_path, sct):
+    from sct_data import single_domain_mix
+
+    mix = single_domain_mix(sct, domain="blocksworld", n=4, max_length=6)
+    config = BuildConfig(mix=mix, cot="none", plugins=("tests.lifted_reference",))
+    with pytest.raises(SctError, match=r"BuildConfig.plugins: tests.lifted_reference not registered on the Sct "
+                                       r"that builds the data; make it with Sct\(create_plugin_manager\(plugins=\[\.\.\.\]\)\)"):
+        build_dataset(sct, tmp_path / "data", config, workers=1)
+    assert not (tmp_path / "data").exists()  # refused before the folder is claimed
