@@ -254,6 +254,10 @@ def test_config_errors_name_the_field(overrides, message):
      "config field 'rl.objective': 'ppo' is not allowed (allowed: cpo, goal_fraction, lccs, success)"),
     ({"ppo": {"epochs": 1}}, "config field 'ppo': unknown field (allowed: recipe, teacher, domain, data, base_model, "
                              "eval, arms, or a table of a trainer kind: sft, rl, dpo)"),
+    ({"eval": {"max_tokens": 1024}}, "config field 'eval.max_tokens': 1024 tokens leave no room for the prompt in the "
+                                     "context of the model built here (base_model.max_position_embeddings = 1024)"),
+    ({"rl": {"sampling": {"max_new_tokens": 2048}}, "base_model": {"max_position_embeddings": 512}},
+     "config field 'rl.sampling.max_new_tokens': 2048 tokens leave no room for the prompt"),
 ])
 def test_trainer_tables_are_checked_against_the_registered_trainers_before_any_work(sct, tmp_path, overrides, message):
     from sct_run.pipeline import Pipeline

@@ -101,6 +101,24 @@ class Pipeline:
             if authors.setdefault(arm.cot, author) != author:
                 raise ConfigError("arms", f"arms with CoT '{arm.cot}' have it written by different models; "
                                           "one run builds one dataset per CoT writer")
+        self._check_generation_lengths()
+
+    def _check_generation_lengths(self) -> None:
+        """A model built here has ``base_model.max_position_embeddings`` positions for prompt and
+        answer: a generation limit that leaves the prompt none fails every call, so say so now."""
+        cfg = self.config.base_model
+        if cfg.path:
+            return
+        limits = {"eval.max_tokens": self.config.eval.max_tokens}
+        for kind, settings in self.settings.items():
+            sampling = getattr(settings, "sampling", None)
+            if getattr(sampling, "max_new_tokens", None) is not None:
+                limits[f"{kind}.sampling.max_new_tokens"] = sampling.max_new_tokens
+        for field, tokens in limits.items():
+            if tokens >= cfg.max_position_embeddings:
+                raise ConfigError(field, f"{tokens} tokens leave no room for the prompt in the context of the model "
+                                         f"built here (base_model.max_position_embeddings = "
+                                         f"{cfg.max_position_embeddings}): lower it, or raise the context")
 
     def cot_author(self, arm: Arm) -> str | None:
         """The model that writes an arm's ``llm`` CoT: the base model (Self-Distill) or the teacher."""
