@@ -8,7 +8,7 @@ data and the output folder of each stage, and calls ``train``.  Plugins register
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from .errors import ConfigError
@@ -19,11 +19,6 @@ if TYPE_CHECKING:
 
 #: the settings fields ``sct run`` sets for every stage (a trainer's ``settings_type`` has them)
 PIPELINE_FIELDS = ("model", "data", "output_dir")
-
-#: the keys of the summary the built-in trainers write (``train.json``) that are fields here
-_FIELDS = ("kind", "model", "global_step", "train_loss", "throughput", "log", "resumed_from", "settings",
-           "prompt_style", "dual_log")
-
 
 @dataclass(frozen=True)
 class TrainResult:
@@ -60,6 +55,10 @@ class TrainResult:
     def from_json(cls, data: dict[str, Any]) -> "TrainResult":
         return cls(**{k: v for k, v in data.items() if k in _FIELDS},
                    extra={k: v for k, v in data.items() if k not in _FIELDS})
+
+
+#: the keys of a ``train.json`` summary that are fields of ``TrainResult`` (the others: ``extra``)
+_FIELDS = tuple(f.name for f in fields(TrainResult) if f.name != "extra")
 
 
 @runtime_checkable

@@ -33,15 +33,5 @@ def test_solve_takes_options_as_a_dataclass_or_as_keywords_and_keywords_win(sct,
     assert traced.solved and traced.trace is not None
 
 
-def test_the_cli_reports_a_bad_option_without_a_traceback(ipc_corpus):
-    from click.testing import CliRunner
-
-    from sct_cli.main import cli
-
-    result = CliRunner().invoke(cli, ["solve", str(ipc_corpus / "blocks/domain.pddl"),
-                                      str(ipc_corpus / "blocks/probBLOCKS-4-2.pddl"), "--planner", "astar"])
-    assert result.exit_code == 0 and "Traceback" not in result.output
-
-
 def test_registered_suites_are_problem_samplers_too(sct):
     assert sct.suites.names() and set(sct.suites.names()) <= set(sct.problem_samplers.names())

@@ -11,6 +11,8 @@ an object): two actions with one robot arm.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import random
 from dataclasses import dataclass
 from typing import ClassVar, Iterable, Mapping, Sequence
@@ -105,7 +107,7 @@ class Scene:
 
 
 @dataclass(frozen=True)
-class PilesFamily:
+class PilesFamily(ABC):
     """A ``TaskFamily`` of one robot arm and objects in piles, certified by a closed form.
 
     A subclass sets ``kind`` (the problem's name before a suite names it, and the certificate
@@ -122,9 +124,9 @@ class PilesFamily:
     def domain_file(self) -> str:
         return f"{self.name}.pddl"
 
+    @abstractmethod
     def scene(self, rng: random.Random, target: int) -> Scene:
         """A random scene whose optimal length is near ``target``."""
-        raise NotImplementedError
 
     def draw(self, rng: random.Random, target: int) -> CertifiedTask:
         scene = self.scene(rng, target)
