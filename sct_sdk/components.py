@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Protocol, Sequence, runtime_checkable
 
+from .errors import SctError
 from .model import Domain, Plan, Problem, State, Task
 
 
@@ -24,6 +25,15 @@ class DomainSource(Protocol):
     name: str
 
     def load_domain(self, **options: Any) -> Domain: ...
+
+
+def domain_source_text(source: DomainSource) -> str:
+    """The PDDL text of a domain source (its optional ``text()``); an ``SctError`` for one without."""
+    text = getattr(source, "text", None)
+    if not callable(text):
+        raise SctError(f"domain source '{source.name}' has no PDDL text (no text() method); "
+                       "give the domain as a PDDL file")
+    return text()
 
 
 @runtime_checkable

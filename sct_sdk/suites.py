@@ -16,6 +16,7 @@ import random
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Iterable, Iterator, Protocol
 
+from .components import domain_source_text
 from .errors import SctError
 from .model import Domain, Plan, Problem
 
@@ -86,12 +87,7 @@ class TaskFamily(Protocol):
 def domain_text(sct: "Sct", domain_file: str) -> str:
     """The PDDL text of a family's ``domain_file``: the ``text()`` of the domain source of
     ``sct`` named after it (``blocksworld.pddl``: ``blocksworld``)."""
-    name = domain_file.removesuffix(".pddl")
-    source = sct.domain_sources.get(name)
-    if not callable(getattr(source, "text", None)):
-        raise SctError(f"domain source '{name}' has no PDDL text (a text() method), so the tasks of "
-                       f"'{domain_file}' cannot be written or parsed")
-    return source.text()
+    return domain_source_text(sct.domain_sources.get(domain_file.removesuffix(".pddl")))
 
 
 @dataclass(frozen=True)

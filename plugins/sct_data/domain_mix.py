@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sct_sdk.errors import SctError
+from sct_sdk.components import domain_source_text
 from sct_sdk.files import read_text
 
 from .mix import PAPER_WEIGHTS, Mix, MixEntry, WalkSource, held_out_for
@@ -68,9 +69,6 @@ def domain_text_of(sct: "Sct", domain: str) -> str:
     if Path(domain).is_file():
         return read_text(domain, errors="replace")
     if domain in sct.domain_sources:
-        source = sct.domain_sources.get(domain)
-        if not callable(getattr(source, "text", None)):
-            raise SctError(f"domain source '{domain}' has no PDDL file; give the domain as a PDDL file")
-        return source.text()
+        return domain_source_text(sct.domain_sources.get(domain))
     known = ", ".join(sct.domain_sources.names())
     raise SctError(f"unknown domain '{domain}': neither a file nor a domain source (available: {known})")
