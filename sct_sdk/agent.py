@@ -8,6 +8,7 @@ with different plugins live side by side in one process.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
@@ -33,6 +34,21 @@ def applicable_steps(task: Task, state: State | None = None) -> list[Step]:
     return [compiled.steps[op] for op in SuccessorGenerator(compiled).applicable(compiled.init)]
 
 
+def check_plan_tool(validate: Callable[[str], ValidationResult]) -> Tool:
+    """``check_plan(plan)``: one task's validator as a tool (``validate`` judges a plan's text), the
+    tool of the tool-critique loop; its result is ``ValidationResult.to_dict()``."""
+
+    def check_plan(plan: str) -> dict[str, Any]:
+        """Check a draft plan for this task: whether it solves it; else the first step that cannot be applied (its index from 0, the action, the unsatisfied preconditions) or the goals still missing.
+
+        Args:
+            plan: The plan in the format of the final answer (a list such as [[pick-up, 3, 1, 0]]), IPC lines, or <FINAL>...</FINAL>.
+        """
+        return validate(plan).to_dict()
+
+    return Tool.from_function(check_plan)
+
+
 class PlannerSession:
     """One planning task on one ``Sct``: solve, validate, explore, and the same as LLM tools.
 
@@ -44,10 +60,15 @@ class PlannerSession:
         parsed = domain if isinstance(domain, Domain) else sct.parse_domain(domain, "domain.pddl")
         self.task = Task(parsed, problem if isinstance(problem, Problem)
                          else sct.parse_problem(problem, parsed, "problem.pddl"))
-        #: the PDDL texts the task-bound tools pass on
-        self.texts = {
-            "domain": domain if isinstance(domain, str) else sct.write_domain(parsed),
-            "problem": problem if isinstance(problem, str) else sct.write_problem(self.task.problem, parsed),
+        self._given = {"domain": domain, "problem": problem}
+
+    @functools.cached_property
+    def texts(self) -> dict[str, str]:
+        """The PDDL texts the task-bound tools pass on (written from the parsed task where none was given)."""
+        domain, problem = self._given["domain"], self._given["problem"]
+        return {
+            "domain": domain if isinstance(domain, str) else self.sct.write_domain(self.task.domain),
+            "problem": problem if isinstance(problem, str) else self.sct.write_problem(self.task.problem, self.task.domain),
         }
 
     def solve(self, planner: str = "gbfs", **options: Any) -> SearchResult:
@@ -78,6 +99,11 @@ class PlannerSession:
         """Run a model's call of a task-bound tool; never raises."""
         tool = self._tools.get(name)
         return unknown_tool(name, self._tools) if tool is None else tool.invoke(arguments)
+
+    def check_tool(self) -> Tool:
+        """``check_plan(plan)`` for this task: ``validate_plan`` bound to it, under the name the
+        tool-critique loop gives it (independent of the registered tools)."""
+        return check_plan_tool(self.validate)
 
     def _bind(self, tool: Tool) -> Tool:
         properties = tool.parameters.get("properties", {})

@@ -27,7 +27,9 @@ _ARG = re.compile(r"^(\w+)(?:\s*\([^()\n]*\))?:\s*(.*)$")
 class ToolError:
     """Why a tool call failed: a ``kind`` a program can branch on and a message for the model."""
 
-    kind: str  # "bad-arguments" | "unknown-tool" | "pddl" | "plan-format" | "unknown-component" | "internal"
+    #: "bad-arguments" | "unknown-tool" | "pddl" | "plan-format" | "unknown-component" | "internal";
+    #: "limit" from an agent loop whose tool-call budget is spent (``sct_tools.agent``)
+    kind: str
     message: str
     where: str | None = None  # "domain.pddl:3:7" for PDDL, the argument path for a schema failure
 

@@ -111,8 +111,8 @@ def test_the_agents_page_runs_as_written():
     pytest.importorskip("litellm")
     text = (Path(__file__).resolve().parents[1] / "docs" / "agents.md").read_text()
     blocks = re.findall(r"^```python\n(.*?)^```\s*$", text, re.MULTILINE | re.DOTALL)
-    assert len(blocks) == 5
+    assert len(blocks) == 6
     namespace: dict = {}
     for number, block in enumerate(blocks, 1):
         exec(compile(block, f"docs/agents.md block {number}", "exec"), namespace)  # noqa: S102
-    assert namespace["outcome"].ok
+    assert namespace["outcome"].ok and namespace["run"].stopped == "answer"

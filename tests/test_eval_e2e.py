@@ -12,6 +12,7 @@ import re
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -24,6 +25,7 @@ from sct_cli.main import cli
 
 from sct_eval import FAILURE_CATEGORIES
 from sct_eval.sources import load_tasks
+from sct_tools import STOPS
 
 pytest.importorskip("sct_hf")
 pytest.importorskip("sct_litellm")
@@ -59,11 +61,14 @@ def test_a_local_model_directory_is_evaluated_in_process(tiny_model: Path, tmp_p
     assert data["runs"][0]["overall"]["failures"]["model-error"] == 0
     records = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
     assert all(r["model_name"] == "tiny-planner" and r["finish_reason"] in ("stop", "length") for r in records)
+    assert "Loading weights" not in result.stderr  # transformers' bar stays off sct's terminal
 
 
-def test_a_served_model_is_evaluated_through_litellm(tiny_model: Path, tmp_path: Path):
+@contextmanager
+def served(model: Path):
+    """``sct serve MODEL --port 0`` in a child process; yields its litellm model string."""
     exe = Path(sys.executable).with_name("sct")
-    server = subprocess.Popen([str(exe), "serve", str(tiny_model), "--port", "0"], stderr=subprocess.PIPE, text=True)
+    server = subprocess.Popen([str(exe), "serve", str(model), "--port", "0"], stderr=subprocess.PIPE, text=True)
     try:
         url = None
         deadline = time.monotonic() + 120
@@ -74,7 +79,14 @@ def test_a_served_model_is_evaluated_through_litellm(tiny_model: Path, tmp_path:
             found = re.search(r"api_base='(http://[^']+)'", line)
             url = found.group(1) if found else None
         assert url, "sct serve did not start"
-        spec = f"openai/tiny-planner@{url}"
+        yield f"openai/{model.name}@{url}"
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
+def test_a_served_model_is_evaluated_through_litellm(tiny_model: Path, tmp_path: Path):
+    with served(tiny_model) as spec:
         result = CliRunner().invoke(cli, ["eval", "--model", spec, "--suite", "bw-classic", "--n", "3",
                                           "--max-tokens", "12", "--out", str(tmp_path), "--json", "--no-plot",
                                           "--concurrency", "2"])
@@ -82,9 +94,22 @@ def test_a_served_model_is_evaluated_through_litellm(tiny_model: Path, tmp_path:
         data = json.loads(result.stdout)
         _check_completed_run(data, 3)
         assert data["runs"][0]["label"] == spec and data["runs"][0]["overall"]["failures"]["model-error"] == 0
-    finally:
-        server.terminate()
-        server.wait(timeout=30)
+
+
+def test_tool_critique_against_a_served_model_ends_and_is_scored(tiny_model: Path, tmp_path: Path):
+    with served(tiny_model) as spec:
+        result = CliRunner().invoke(cli, ["eval", "--model", spec, "--suite", "bw-classic", "--n", "3",
+                                          "--method", "tool-critique", "--max-tokens", "24", "--max-tool-calls", "2",
+                                          "--max-rounds", "3", "--out", str(tmp_path), "--json", "--no-plot"])
+    assert result.exit_code == 0, result.output
+    run = json.loads(result.stdout)["runs"][0]
+    assert run["method"] == "tool-critique" and run["overall"]["n"] == 3
+    assert run["overall"]["failures"]["model-error"] == 0 and run["overall"]["mean_tool_calls"] is not None
+    records = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
+    for record in records:
+        assert 1 <= record["rounds"] <= 3 and record["stopped"] in STOPS and len(record["tool_calls"]) <= 2
+        assert record["settings"] == {"max_tool_calls": 2, "max_rounds": 3, "max_tokens": 24, "temperature": 0.0}
+        assert 0 < record["completion_tokens"] <= 24 and (record["success"] or record["category"] is not None)
 
 
 @pytest.mark.parametrize("spec, env, message", [

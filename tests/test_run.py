@@ -20,8 +20,8 @@ from sct_sdk.configs import merge  # noqa: E402
 from sct_sdk.errors import ConfigError, SctError  # noqa: E402
 from sct_train import parse_overrides  # noqa: E402
 
-#: the embedded default shrunk to seconds: 24 problems, a 1-layer model, a few steps per stage
-TOY = ["data.n=24", "data.held_out=0.2", "data.workers=1", "base_model.hidden_size=32", "base_model.num_layers=1",
+#: the embedded default shrunk to seconds: 24 problems (and 4 towers), a 1-layer model, a few steps per stage
+TOY = ["data.n=24", 'data.extra=[{suite = "bw-small-gather", n = 4}]', "data.held_out=0.2", "data.workers=1", "base_model.hidden_size=32", "base_model.num_layers=1",
        "base_model.num_heads=2", "base_model.vocab_size=600", "sft.max_steps=4", "sft.save_steps=2",
        "sft.logging_steps=1", "rl.max_steps=2", "rl.save_steps=1", "rl.sampling.max_new_tokens=24",
        "eval.n=3", "eval.max_tokens=40", "eval.base=true"]
@@ -49,7 +49,7 @@ def test_run_writes_the_report(toy_run):
     assert report["recipe"]["name"] == "SCT" and report["recipe"]["stages"] == ["sft", "rl-cpo"]
     assert [m["label"] for m in report["models"]] == ["base", "base+sft", "base+sft+rl-cpo"]
     assert [r["label"] for r in report["results"]] == ["base", "base+sft", "base+sft+rl-cpo"]
-    assert report["data"]["cot"] == "none" and report["data"]["train"] == 24
+    assert report["data"]["cot"] == "none" and report["data"]["train"] == 28
     for run in report["results"]:  # 3 held-out problems and 3 of bw-classic
         assert run["overall"]["n"] == 6 and run["method"] == "direct"
         assert set(run["suites"]) == {"blocksworld", "bw-classic"}
@@ -229,7 +229,12 @@ def test_arm_errors_name_the_field(tmp_path, arms, field, message):
 
 @pytest.mark.parametrize("overrides, message", [
     ({"data": {"nn": 3}}, "config field 'data.nn': unknown field (allowed: mix, n, held_out, cot"),
-    ({"data": {"cot": "poetry"}}, "config field 'data.cot': 'poetry' is not allowed (allowed: symbolic, symbol-only, compact, llm, none)"),
+    ({"data": {"cot": "poetry"}}, "config field 'data.cot': 'poetry' is not allowed (allowed: symbolic, symbol-only, compact, llm, "
+                                  "tool-critique, none)"),
+    ({"data": {"extra": [{"suite": "bw-small-gather", "n": 0}]}}, "config field 'data.extra[0].n': must be at least 1"),
+    ({"data": {"mix": "paper", "extra": [{"suite": "bw-small-gather", "n": 5}]}},
+     "config field 'data.extra': extra training problems go with mix = \"domain\" (the paper's mix is fixed; "
+     "set data.extra = [] with it)"),
     ({"data": {"held_out": 0}}, "config field 'data.held_out': 0.0 is not in (0, 1)"),
     ({"base_model": {"tokenizer": "char"}}, "config field 'base_model.tokenizer': 'char' is not allowed (allowed: word, bpe)"),
     ({"base_model": {"prompt_style": "verse"}},
@@ -258,6 +263,19 @@ def test_config_errors_name_the_field(overrides, message):
                                      "context of the model built here (base_model.max_position_embeddings = 1024)"),
     ({"rl": {"sampling": {"max_new_tokens": 2048}}, "base_model": {"max_position_embeddings": 512}},
      "config field 'rl.sampling.max_new_tokens': 2048 tokens leave no room for the prompt"),
+    ({"data": {"extra": [{"suite": "bw-nope", "n": 5}]}},
+     "config field 'data.extra[0].suite': unknown suite 'bw-nope' (suites of 'blocksworld': bw-classic, bw-hard, "
+     "bw-hard-reorder, bw-hard-stack, bw-hard-unstack, bw-small, bw-small-gather)"),
+    ({"data": {"extra": [{"suite": "bw-small-gather", "n": 5}, {"suite": "prepare-experiment", "n": 5}]}},
+     "config field 'data.extra[1].suite': suite 'prepare-experiment' draws problems of prepare-experiment, "
+     "not of the run's domain 'blocksworld' (set data.extra = [] to train on the run's domain alone)"),
+    ({"domain": {"induce_model": "m", "demos": "d.json"}},
+     "config field 'data.extra': extra training problems come from the suites of a built-in domain; an induced "
+     "domain has none (set data.extra = [] to train on the run's domain alone)"),
+    ({"data": {"cot": "tool-critique"}}, "config field 'recipe': tool-critique conversations train with sft only: "
+                                         "the rollouts of rl-cpo would have to call the tools"),
+    ({"arms": [{"label": "c", "cot": "tool-critique", "stages": ["sft", "dpo"]}]},
+     "config field 'arms[0].stages': tool-critique conversations train with sft only: the rollouts of dpo"),
 ])
 def test_trainer_tables_are_checked_against_the_registered_trainers_before_any_work(sct, tmp_path, overrides, message):
     from sct_run.pipeline import Pipeline
@@ -302,6 +320,7 @@ def test_embedded_default_is_the_cpu_scale_sct_recipe(sct):
     assert settings["rl"].objective == "cpo" and settings["sft"].max_steps == 2200 and settings["dpo"].limit == 200
     # issue 9: 3-5 blocks like bw-classic's families, at least 200 held out, evaluated on bw-classic too
     assert (config.data.suite, config.data.lengths, config.data.held_out_count) == ("bw-small", "natural", 316)
+    assert [(e.suite, e.n) for e in config.data.extra] == [("bw-small-gather", 1000)]  # towers: training only
     assert config.eval.n >= 200 and config.eval.suites == ("bw-classic",)
     assert (config.base_model.tokenizer, config.base_model.hidden_size, config.base_model.num_layers) == ("word", 192, 4)
     with pytest.raises(SctError):
@@ -330,7 +349,12 @@ def test_configs_folder_holds_loadable_paper_configs(sct):
     claims = load_run_config(str(CONFIGS / "run-claims.toml"))
     assert [(a.label, a.cot) for a in claims.arms] == [("plan-only", "none"), ("symbol-only", "symbol-only"),
                                                        ("cot", "compact"), ("cot+cpo", "compact"), ("cot+dpo", "compact")]
-    assert claims.data == replace(load_run_config(None).data, cot=None)  # the default's problems, each arm's CoT
+    # the session-6 default's problems (before the gather extra), each arm's CoT
+    assert claims.data == replace(load_run_config(None).data, cot=None, extra=())
+    critique = load_run_config(str(CONFIGS / "run-critique.toml"))
+    assert (critique.recipe, [(a.cot, a.stages) for a in critique.arms]) == ("SCT+Critique", [("tool-critique", ("sft",))])
+    assert critique.data == replace(load_run_config(None).data, cot=None)  # the default's problems as conversations
+    assert trainer_settings(critique, sct)["sft"].max_steps == trainer_settings(load_run_config(None), sct)["sft"].max_steps
     from sct_sdk.configs import load_config
     from sct_train.settings import DPOSettings, RLSettings, SFTSettings
 
@@ -338,19 +362,20 @@ def test_configs_folder_holds_loadable_paper_configs(sct):
         assert load_config(cls, CONFIGS / f"{name}.toml").learning_rate in (1e-5, 1e-6)
 
 
-PAPER_ROWS = ["SCT", "SCT_SFT", "SCT_CPO", "SCT_DPO", "SCT_LCCS", "SCT_Symbol", "Self-Distill", "30B-Distill",
-              "Prompt-CoT", "Majority-Vote"]
+RECIPE_ROWS = ["SCT", "SCT_SFT", "SCT_CPO", "SCT_DPO", "SCT_LCCS", "SCT_Symbol", "Self-Distill", "30B-Distill",
+              "Prompt-CoT", "Majority-Vote", "SCT+Critique"]
 
 
 def test_recipe_list_through_python_m_sct_cli():
     done = subprocess.run([sys.executable, "-m", "sct_cli", "recipe", "list", "--json"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     recipes = {r["name"]: r for r in json.loads(done.stdout)}
-    assert list(recipes) == PAPER_ROWS
+    assert list(recipes) == RECIPE_ROWS
     assert [s["kind"] for s in recipes["SCT"]["stages"]] == ["sft", "rl"] and recipes["SCT"]["cot"] == "symbolic"
     assert recipes["SCT_LCCS"]["stages"] == [{"kind": "rl", "objective": "lccs"}]
     assert recipes["SCT_Symbol"]["cot"] == "symbol-only" and recipes["30B-Distill"]["cot_author"] == "teacher"
     assert recipes["Majority-Vote"]["stages"] == [] and recipes["Majority-Vote"]["method"] == "majority-vote"
+    assert recipes["SCT+Critique"]["method"] == "tool-critique" and recipes["SCT+Critique"]["stages"] == recipes["SCT"]["stages"]
 
 
 def test_recipe_and_stage_values_are_checked(sct):
@@ -386,7 +411,7 @@ def test_an_induced_domain_runs_through_the_whole_pipeline(tmp_path):
     overrides = {"domain": {"induce_model": "scripted/induce", "demos": str(demos)}}
     for value in TOY:
         overrides = merge(overrides, parse_overrides((value,)))
-    overrides = merge(overrides, {"data": {"n": 12, "max_length": 4, "held_out": 0.2}, "rl": {"max_steps": 1}, "eval": {"n": 2, "suites": []}})
+    overrides = merge(overrides, {"data": {"n": 12, "max_length": 4, "held_out": 0.2, "extra": []}, "rl": {"max_steps": 1}, "eval": {"n": 2, "suites": []}})
     sct = Sct(create_plugin_manager(plugins=[Plugin()]))
     report = Pipeline(sct, load_run_config(None, overrides), tmp_path / "out").run()
     assert report["domain"]["source"] == "induced" and report["domain"]["name"] == "induced-blocks"
@@ -419,13 +444,30 @@ def test_the_paper_mix_as_training_data(tmp_path):
     from sct_run.pipeline import Pipeline
 
     sct = Sct()
-    pipeline = Pipeline(sct, load_run_config(None, {"data": {"mix": "paper", "n": 30, "workers": 1}}), tmp_path)
+    pipeline = Pipeline(sct, load_run_config(None, {"data": {"mix": "paper", "n": 30, "workers": 1, "extra": []}}), tmp_path)
     data = pipeline._data(pipeline._domain(), "none", single=True)
     assert (data.train, data.cot) == (30, "none")
     # 30 = 16 hard + 10 reorder + 4 align (largest remainder); held out at each entry's own ratio
     assert data.held_out == round(16 * 340 / 3048) + round(10 * 227 / 2038) + round(4 * 80 / 719) == 3
     suites = [t.suite for t in load_tasks(sct, data.folder)]
     assert sorted(suites) == ["hard", "hard", "reorder"]
+
+
+def test_extra_training_problems_join_the_training_split_only(tmp_path):
+    from sct_run.pipeline import Pipeline
+    from sct_train import load_rows
+
+    sct = Sct()
+    config = load_run_config(None, {"data": {"n": 30, "held_out": 0.2, "workers": 1,
+                                             "extra": [{"suite": "bw-small-gather", "n": 12}]},
+                                    "eval": {"n": 5}})
+    pipeline = Pipeline(sct, config, tmp_path)
+    data = pipeline._data(pipeline._domain(), "none", single=True)
+    assert (data.train, data.held_out) == (42, 8)
+    train, held = load_rows(data.folder, "train"), load_rows(data.folder, "held_out")
+    assert [r["family"] for r in train].count("gather") == 12 and {r["suite"] for r in held} == {"blocksworld"}
+    assert {r["family"] for r in held} <= {"stack", "unstack", "reorder"}
+    assert not {r["problem_pddl"].split("(:objects")[1] for r in held} & {r["problem_pddl"].split("(:objects")[1] for r in train}
 
 
 def test_an_inference_baseline_recipe_trains_nothing(tmp_path):

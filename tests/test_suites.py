@@ -11,7 +11,7 @@ from click.testing import CliRunner
 
 from sct_cli.main import cli
 from sct_pddl.plan_formats import read_state_list
-from sct_sdk import default_sct
+from sct_sdk import Sct, Task, default_sct
 from sct_sdk.errors import SctError
 from sct_suites import build_suite, get_suite
 from sct_suites.catalog import SUITES, domain_text
@@ -249,3 +249,21 @@ def test_bw_small_has_3_to_5_blocks_of_every_family_with_natural_lengths():
         blocks = [o for o in t.task.problem.objects if o.startswith("b")]
         assert 3 <= len(blocks) <= 5 and 2 <= t.length <= 16 and t.length % 2 == 0
     assert len({t.length for t in tasks}) >= 5  # lengths are not aimed at a target
+
+
+def test_bw_small_gather_builds_one_tower_from_random_towers_with_certified_optimal_plans():
+    from sct_suites import get_suite
+
+    sct = Sct()
+    domain = sct.domain_sources.get("blocksworld").load_domain()
+    tasks = list(get_suite("bw-small-gather").tasks(40, 0))
+    for t in tasks:
+        problem = t.task.problem
+        blocks = [o for o in problem.objects if o.startswith("b")]
+        on_table = {a.args[0] for a in problem.init if a.predicate == "on-table"}
+        goal_table = [a for a in problem.goal.literals() if a.startswith("(on-table")]
+        assert t.task.family == "gather" and 3 <= len(blocks) <= 5
+        assert on_table != set(blocks)  # not a stack task: some block starts on another
+        assert len(goal_table) == 1  # one tower
+        assert sct.validate(Task(domain, problem), t.task.plan).success and len(t.task.plan) == t.length
+    assert len({t.length for t in tasks}) >= 4

@@ -15,15 +15,16 @@ from sct_sdk.errors import SctError
 
 from .mix import PAPER_MIX, Mix, MixEntry, WalkSource
 
-COT_CHOICES = ("symbolic", "symbol-only", "compact", "llm", "none")
+COT_CHOICES = ("symbolic", "symbol-only", "compact", "llm", "tool-critique", "none")
 
 
 @dataclass(frozen=True)
 class BuildConfig:
     """A dataset build.
 
-    ``cot``: the CoT writer for the assistant turn, or ``"none"`` for plan-only targets
-    (``<FINAL>plan</FINAL>``).  ``suboptimal``: the fraction of problems (with optimal length
+    ``cot``: the CoT writer for the assistant turn, ``"none"`` for plan-only targets
+    (``<FINAL>plan</FINAL>``), or ``"tool-critique"`` for conversations that check a draft with
+    the ``check_plan`` tool and then answer (``sct_data.critique``).  ``suboptimal``: the fraction of problems (with optimal length
     below ``planner_max_length``) whose target plan is the ``planner``'s plan, with its search
     trace, instead of the certified optimal one; such plans may be longer than optimal.
     ``repeats``: training problems may repeat one another (small problem spaces, e.g. stacks of

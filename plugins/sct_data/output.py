@@ -16,18 +16,22 @@ from sct_sdk.suites import PAPER_BUCKETS
 
 SPLITS = ("train", "held_out")
 
-#: the columns of a row, in file order (``domain_pddl`` only in builds with random-walk entries).
+#: the columns of a row, in file order (``domain_pddl`` only in builds with random-walk entries,
+#: ``tools`` only in tool-critique builds).
 COLUMNS = (
     "id", "split", "suite", "family", "domain", "bucket", "optimal_length", "certified_by", "plan_length",
     "plan_source", "plan_optimal", "init", "goal", "plan", "problem_pddl", "domain_pddl", "cot", "prompt_style", "messages",
+    "tools",
 )
+#: the keys of a message, in file order (the last three only in tool-critique conversations)
+MESSAGE_KEYS = ("role", "content", "tool_calls", "tool_call_id", "name")
 
 
 def ordered_row(row: dict) -> dict:
     """``row`` with the columns (and each message's keys) in file order, whatever order a
     record read back from the log has."""
     out = {k: row[k] for k in COLUMNS if k in row}
-    out["messages"] = [{"role": m["role"], "content": m["content"]} for m in row["messages"]]
+    out["messages"] = [{k: m[k] for k in MESSAGE_KEYS if m.get(k) is not None or k == "content"} for m in row["messages"]]
     return out
 
 

@@ -18,6 +18,7 @@ task, a spawned process) loads the installed plugins and ``BuildConfig.plugins``
 from __future__ import annotations
 
 import importlib
+import json
 import random
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
@@ -27,6 +28,7 @@ from sct_sdk.model import Domain, Plan, Task
 from sct_sdk.suites import Suite, domain_text
 
 from .config import BuildConfig
+from .critique import CRITIQUE_COT, critique_messages
 from .mix import MixEntry, task_id
 from .problems import (
     plan_from_json,
@@ -114,7 +116,7 @@ class WorkerContext:
 
     def _writer(self):
         cot = self.config.cot
-        if cot == "none":
+        if cot in ("none", CRITIQUE_COT):
             return None
         if cot == "llm":
             from sct_cot import LlmCotWriter
@@ -255,14 +257,19 @@ def _example(ctx: WorkerContext, record: dict) -> dict:
         failure = verdict.first_failure.reason if verdict.first_failure else "the goal is not reached"
         raise SctError(f"{row_id}: the {source} plan does not validate: {failure}")
     base = {"id": example_id(entry, index), "attempt": record["attempt"]}
-    try:
-        assistant = _assistant(ctx, task, plan, trace)
-    except SctError as exc:
-        if ctx.config.cot != "llm":
-            raise
-        # every reply of the language model was rejected: the problem is left out, with the reason
-        return {**base, "status": "rejected", "reason": str(exc)}
-    messages = [*_user_prompt(ctx, task), {"role": "assistant", "content": assistant}]
+    extra: dict[str, Any] = {}
+    if ctx.config.cot == CRITIQUE_COT:
+        messages, tools = critique_messages(ctx.sct, task, plan, _user_prompt(ctx, task), row_id)
+        extra["tools"] = json.dumps(tools)
+    else:
+        try:
+            assistant = _assistant(ctx, task, plan, trace)
+        except SctError as exc:
+            if ctx.config.cot != "llm":
+                raise
+            # every reply of the language model was rejected: the problem is left out, with the reason
+            return {**base, "status": "rejected", "reason": str(exc)}
+        messages = [*_user_prompt(ctx, task), {"role": "assistant", "content": assistant}]
     row = {
         "id": row_id, "suite": entry, "family": record["family"], "domain": problem.domain_name,
         "bucket": record["bucket"], "optimal_length": record["optimal_length"],
@@ -270,7 +277,7 @@ def _example(ctx: WorkerContext, record: dict) -> dict:
         "plan_optimal": len(plan) == record["optimal_length"], "init": format_state(problem.init),
         "goal": format_condition(problem.goal), "plan": format_plan(plan),
         "problem_pddl": ctx.sct.write_problem(problem, domain), "cot": ctx.config.cot,
-        "prompt_style": ctx.config.prompt_style, "messages": messages,
+        "prompt_style": ctx.config.prompt_style, "messages": messages, **extra,
     }
     if any(e.walk is not None for e in ctx.config.mix.entries):  # a user's domain: rows carry it
         walk = ctx.config.mix.entry(entry).walk

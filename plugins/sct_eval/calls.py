@@ -30,7 +30,8 @@ import queue
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from dataclasses import field as dataclass_field
 from typing import Any, Iterable, Iterator
 
 from sct_sdk.errors import SctError
@@ -43,6 +44,8 @@ class Call:
 
     key: Any
     messages: list[dict]
+    #: options for this call alone, over the run's (``model.chat`` only: never batched)
+    options: dict[str, Any] = dataclass_field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -55,6 +58,8 @@ class Reply:
     finish_reason: str | None = None
     error: str | None = None  # set when the call failed; ``content`` is then ``None``
     latency_s: float = 0.0
+    #: a tool loop's record (rounds, why it stopped, every tool call), for ``tool-critique``
+    agent: dict[str, Any] | None = None
 
 
 def _count(value: Any) -> int | None:
@@ -62,7 +67,10 @@ def _count(value: Any) -> int | None:
 
 
 def reply_from_response(response: Any, latency_s: float = 0.0) -> Reply:
-    """Read an OpenAI-style chat completion; anything else is a ``Reply`` with an error."""
+    """Read an OpenAI-style chat completion (a ``Reply`` is taken as it is); anything else is a
+    ``Reply`` with an error."""
+    if isinstance(response, Reply):
+        return replace(response, latency_s=latency_s)
     choices = field(response, "choices")
     if not choices:
         return Reply(None, error=f"malformed response (no choices): {str(response)[:200]!r}", latency_s=latency_s)
@@ -170,7 +178,7 @@ def _work(job_id: int, model: Any, job: _Job, options: dict[str, Any], done: que
                 got = f"{len(responses)} replies" if isinstance(responses, list) else f"a {type(responses).__name__}"
                 raise SctError(f"chat_batch returned {got} for {len(job.calls)} conversations")
         else:
-            responses = [model.chat(job.calls[0].messages, **options)]
+            responses = [model.chat(job.calls[0].messages, **{**options, **job.calls[0].options})]
         latency = time.perf_counter() - started
         done.put((job_id, [reply_from_response(response, latency) for response in responses], False))
     except Exception as exc:  # any failure of the model (or of reading its response) is a scored outcome

@@ -6,6 +6,8 @@ import json
 
 import click
 
+from sct_tools import AgentLimits
+
 from .methods import METHODS
 from .runner import DEFAULT_MAX_TOKENS
 
@@ -21,7 +23,11 @@ from .runner import DEFAULT_MAX_TOKENS
 @click.option("--n", type=click.IntRange(min=1), default=None, help="Tasks per suite [default: the suite's size].")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of suites built on the fly.")
 @click.option("--max-tokens", type=click.IntRange(min=1), default=DEFAULT_MAX_TOKENS, show_default=True,
-              help="Generation limit per sample (the paper's: 16384).")
+              help="Generation limit per sample (the paper's: 16384); for tool-critique, of the whole conversation.")
+@click.option("--max-tool-calls", type=click.IntRange(min=0), default=AgentLimits.max_tool_calls, show_default=True,
+              help="tool-critique: tool calls per task; then the tools are withdrawn for the final answer.")
+@click.option("--max-rounds", type=click.IntRange(min=1), default=AgentLimits.max_rounds, show_default=True,
+              help="tool-critique: model requests per task.")
 @click.option("--temperature", type=click.FloatRange(min=0), default=None,
               help="Sampling temperature [default: 0 for direct and prompt-cot, 0.7 for majority-vote].")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=600.0, show_default=True,
@@ -34,8 +40,8 @@ from .runner import DEFAULT_MAX_TOKENS
 @click.option("--no-plot", is_flag=True, help="Do not write the PNG plots.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON on stdout.")
 @click.pass_context
-def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, temperature, timeout, concurrency, out,
-                 retry_errors, no_plot, as_json) -> None:
+def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, max_tool_calls, max_rounds, temperature, timeout,
+                 concurrency, out, retry_errors, no_plot, as_json) -> None:
     """Evaluate models on planning suites: success rate, progress score, token cost, failures.
 
     Writes OUT/results.jsonl (one record per model, method, suite and task), summary.json,
@@ -54,7 +60,8 @@ def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, temperatu
 
     sct = ctx.obj if isinstance(ctx.obj, Sct) else default_sct()
     console = Console(stderr=True)
-    options = EvalOptions(max_tokens=max_tokens, temperature=temperature, timeout=timeout, concurrency=concurrency)
+    options = EvalOptions(max_tokens=max_tokens, temperature=temperature, timeout=timeout, concurrency=concurrency,
+                          max_tool_calls=max_tool_calls, max_rounds=max_rounds)
     with show_progress(sct, console):
         result = evaluate(sct, list(models), list(suites), [Method.of(m, k) for m in methods], out, n=n, seed=seed,
                           options=options, plots=not no_plot, retry_errors=retry_errors)

@@ -10,6 +10,9 @@
   The plan with most votes wins; a tie goes to the plan sampled first.  Samples without a plan
   do not vote; when no sample has one, the most frequent failure category is the verdict (a
   tie again goes to the earliest sample).  The validator is never consulted for the vote.
+- ``tool-critique``: the evaluation prompt and one tool, the task's ``check_plan(plan)``; the
+  model may check drafts and revise them within the loop's limits (``sct_eval.critique``); its
+  last answer is scored.
 """
 
 from __future__ import annotations
@@ -29,10 +32,10 @@ COT_INSTRUCTION = (
     "After your reasoning, output the final plan inside <FINAL> ... </FINAL>."
 )
 
-METHODS = ("direct", "prompt-cot", "majority-vote")
+METHODS = ("direct", "prompt-cot", "majority-vote", "tool-critique")
 
 #: Sampling temperature when the user gives none: greedy for one sample, diverse for voting.
-DEFAULT_TEMPERATURE = {"direct": 0.0, "prompt-cot": 0.0, "majority-vote": 0.7}
+DEFAULT_TEMPERATURE = {"direct": 0.0, "prompt-cot": 0.0, "majority-vote": 0.7, "tool-critique": 0.0}
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,10 @@ the answer: ``completion``, ``finish_reason``, ``completion_tokens`` (summed ove
 ``progress_score``, ``goal_fraction``, ``final`` (text in the last ``<FINAL>``), ``plan``
 (list format), ``plan_length``, ``first_failure``, ``detail``; for majority voting also
 ``votes`` (samples behind the chosen plan) and ``samples`` (each sample's completion, tokens,
-error, category, success and plan).
+error, category, success and plan); for ``tool-critique`` also ``rounds`` (model requests),
+``stopped`` (why the loop ended: ``sct_tools.STOPS``), ``agent_error`` (a later request that failed), and
+``tool_calls`` (each: ``round``, ``name``, ``arguments`` as written, ``ok``, ``result`` or
+``error``, ``latency_s``); its tokens are summed over the conversation.
 """
 
 from __future__ import annotations
@@ -32,9 +35,11 @@ def record_id(model: str, method: Method, suite: str, task_id: str) -> str:
     return f"{model}|{method.label}|{suite}|{task_id}"
 
 
-def prompt_digest(messages: list[dict]) -> str:
-    """A fingerprint of the prompt: a resumed run must be asking the same question."""
-    return hashlib.sha1(json.dumps(messages, sort_keys=True).encode("utf-8")).hexdigest()
+def prompt_digest(messages: list[dict], tools: list[dict] | None = None) -> str:
+    """A fingerprint of the prompt (and of the tools offered with it): a resumed run must be asking
+    the same question."""
+    asked: object = messages if tools is None else {"messages": messages, "tools": tools}
+    return hashlib.sha1(json.dumps(asked, sort_keys=True).encode("utf-8")).hexdigest()
 
 
 def judge_reply(sct: "Sct", reply: Reply, task: EvalTask) -> Verdict:
@@ -67,6 +72,8 @@ def make_record(sct: "Sct", *, model: str, model_name: str, method: Method, task
             ],
         }
     reply, verdict = replies[chosen], verdicts[chosen]
+    if reply.agent is not None:
+        extra = {**extra, **reply.agent}
     return {
         "id": record_id(model, method, task.suite, task.id),
         "model": model,

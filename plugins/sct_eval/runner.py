@@ -19,8 +19,10 @@ from typing import TYPE_CHECKING, Any
 from sct_sdk.errors import SctError
 from sct_sdk.prompts import DEFAULT_PROMPT_STYLE
 from sct_sdk.resultlog import ResultLog
+from sct_tools import AgentLimits
 
 from .calls import Call, batch_size, run_calls
+from .critique import CritiqueModel, critique_tools_schema
 from .methods import DEFAULT_TEMPERATURE, Method
 from .records import make_record, prompt_digest, record_id
 from .scoring import MODEL_ERROR
@@ -40,12 +42,24 @@ class EvalOptions:
 
     max_tokens: int = DEFAULT_MAX_TOKENS
     temperature: float | None = None  # None: the method's default (DEFAULT_TEMPERATURE)
-    timeout: float | None = 600.0  # seconds per model call (a batch is one); past it its tasks score model-error
+    timeout: float | None = 600.0  # seconds per model call (a batch, a tool-critique conversation); then model-error
     concurrency: int = 4
+    #: tool-critique: tool calls and model requests per conversation (``max_tokens`` is its token budget)
+    max_tool_calls: int = AgentLimits.max_tool_calls
+    max_rounds: int = AgentLimits.max_rounds
+
+    def __post_init__(self) -> None:
+        self.limits()  # bad bounds are refused here
+
+    def limits(self) -> AgentLimits:
+        """The tool-critique loop's bounds."""
+        return AgentLimits(self.max_tool_calls, self.max_rounds, self.max_tokens)
 
     def settings(self, method: Method) -> dict[str, Any]:
         """What a record's answer depends on besides the prompt (a resume must match it)."""
         temperature = DEFAULT_TEMPERATURE[method.name] if self.temperature is None else self.temperature
+        if method.name == "tool-critique":
+            return {**self.limits().to_json(), "temperature": temperature}
         return {"max_tokens": self.max_tokens, "temperature": temperature}
 
 
@@ -198,12 +212,13 @@ def prompt_style_record(model: Any) -> dict[str, Any]:
 def _units(run: Run, tasks: dict[str, list[EvalTask]], options: EvalOptions, style: str) -> list[Unit]:
     """The records ``run`` makes: one per task of every suite, asked in the prompt style ``style``."""
     settings = options.settings(run.method)
+    tools = critique_tools_schema() if run.method.name == "tool-critique" else None
     units = []
     for source_tasks in tasks.values():
         for task in source_tasks:
             messages = run.method.messages(task.task, style)
             units.append(Unit(record_id(run.model, run.method, task.suite, task.id), task, messages,
-                              prompt_digest(messages), settings))
+                              prompt_digest(messages, tools), settings))
     return units
 
 
@@ -233,6 +248,9 @@ def _run(sct: "Sct", model: Any, run: Run, units: list[Unit], log: ResultLog, op
     k = run.method.k
     calls = [Call((unit.id, sample), unit.messages) for unit in todo.values() for sample in range(k)]
     call_options = {"max_tokens": options.max_tokens, "temperature": options.settings(run.method)["temperature"]}
+    if run.method.name == "tool-critique":  # each call is a whole conversation with the task's check_plan
+        model = CritiqueModel(sct, model, options.limits())
+        calls = [Call(call.key, call.messages, {"task": todo[call.key[0]].task.task}) for call in calls]
     replies: dict[str, dict[int, Any]] = {}
     model_name = run.name or str(getattr(model, "name", run.model))
     concurrency = min(options.concurrency, getattr(model, "max_concurrency", None) or options.concurrency)

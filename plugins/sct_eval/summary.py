@@ -7,6 +7,8 @@ For a set of records:
 - ``mean_completion_tokens``: mean completion tokens per task, over the tasks whose model
   reported a count (majority voting counts the tokens of all its samples: its cost per plan);
 - ``failures``: tasks per failure category;
+- ``mean_tool_calls``: tool calls per task of the records that ran a tool loop (``tool-critique``),
+  else ``None``;
 - ``model_errors`` (per run): up to three distinct messages of the calls that failed.
 
 "Overall" pools every task of the run's suites, as the paper's Overall column does.
@@ -26,6 +28,7 @@ def stats(records: list[dict]) -> dict[str, Any]:
     """The metrics of a set of records."""
     n = len(records)
     tokens = [r["completion_tokens"] for r in records if r.get("completion_tokens") is not None]
+    looped = [r for r in records if "tool_calls" in r]
     failures = {c: 0 for c in FAILURE_CATEGORIES}
     for r in records:
         if r["category"] is not None:
@@ -37,6 +40,7 @@ def stats(records: list[dict]) -> dict[str, Any]:
         "success_rate": successes / n if n else 0.0,
         "progress_score": sum(r["progress_score"] for r in records) / n if n else 0.0,
         "mean_completion_tokens": sum(tokens) / len(tokens) if tokens else None,
+        "mean_tool_calls": sum(len(r["tool_calls"]) for r in looped) / len(looped) if looped else None,
         "failures": failures,
     }
 
@@ -80,7 +84,7 @@ def summarize(records: list[dict], runs: list[tuple[str, str, str]], suites: lis
 
 
 CSV_FIELDS = ("label", "model", "method", "suite", "bucket", "n", "successes", "success_rate", "progress_score",
-              "mean_completion_tokens", *FAILURE_CATEGORIES)
+              "mean_completion_tokens", "mean_tool_calls", *FAILURE_CATEGORIES)
 
 
 def csv_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
@@ -91,7 +95,8 @@ def csv_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
         for suite, s in scopes:
             base = {"label": run["label"], "model": run["model"], "method": run["method"], "suite": suite}
             rows.append({**base, "bucket": "all", **{k: s[k] for k in ("n", "successes", "success_rate",
-                                                                          "progress_score", "mean_completion_tokens")},
+                                                                          "progress_score", "mean_completion_tokens",
+                                                                          "mean_tool_calls")},
                          **s["failures"]})
             for bucket, b in s["buckets"].items():
                 rows.append({**base, "bucket": bucket, **b})

@@ -96,15 +96,23 @@ def comparison_table(summary: dict[str, Any]) -> Table:
 
 
 def failure_table(summary: dict[str, Any]) -> Table:
-    """Per run: tasks, successes, each failure category and the mean completion tokens."""
+    """Per run: tasks, successes, each failure category, the mean completion tokens and, when a run
+    used tools, the mean tool calls per task."""
     table = Table(title="Outcomes and token cost (all suites)", box=box.HORIZONTALS)
     table.add_column("Model", overflow="fold", min_width=10)
-    for header in ("n", "solved", *(HEADERS_FAILURE[c] for c in FAILURE_CATEGORIES), "mean\ntokens"):
+    tools = any(run["overall"].get("mean_tool_calls") is not None for run in summary["runs"])
+    headers = ("n", "solved", *(HEADERS_FAILURE[c] for c in FAILURE_CATEGORIES), "mean\ntokens")
+    for header in headers + (("tool\ncalls",) if tools else ()):
         table.add_column(header, justify="right")
     for run in summary["runs"]:
         s = run["overall"]
-        tokens = s["mean_completion_tokens"]
-        table.add_row(escape(run["label"]), str(s["n"]), str(s["successes"]),
-                      *(str(s["failures"].get(c, 0)) for c in FAILURE_CATEGORIES),
-                      f"{tokens:.0f}" if tokens is not None else "–")
+        cells = [str(s["n"]), str(s["successes"]), *(str(s["failures"].get(c, 0)) for c in FAILURE_CATEGORIES),
+                 _number(s["mean_completion_tokens"], 0)]
+        if tools:
+            cells.append(_number(s.get("mean_tool_calls"), 2))
+        table.add_row(escape(run["label"]), *cells)
     return table
+
+
+def _number(value: float | None, digits: int) -> str:
+    return f"{value:.{digits}f}" if value is not None else "–"

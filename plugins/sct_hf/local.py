@@ -8,6 +8,8 @@ from ``<tool_call>`` blocks.  torch and transformers are imported on first use.
 from __future__ import annotations
 
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -66,7 +68,8 @@ class HFModel:
             if tokenizer.pad_token is None:  # many checkpoints have none; batches need one
                 tokenizer.pad_token = tokenizer.eos_token
             dtype = self._dtype if self._dtype == "auto" else getattr(torch, self._dtype)
-            model = AutoModelForCausalLM.from_pretrained(self.path, dtype=dtype).to(device).eval()
+            with _no_loading_bar():  # sct reports its own progress; the caller's setting is restored
+                model = AutoModelForCausalLM.from_pretrained(self.path, dtype=dtype).to(device).eval()
             self._loaded = (tokenizer, model)
         return self._loaded
 
@@ -165,6 +168,20 @@ class HFModel:
         width = inputs["input_ids"].shape[1]
         copies = request.n // kwargs["num_return_sequences"]  # greedy: n identical replies
         return [row[width:].tolist() for row in output for _ in range(copies)], prompt_tokens
+
+
+@contextmanager
+def _no_loading_bar() -> Iterator[None]:
+    """transformers' progress bars off for the duration (its "Loading weights" bar on stderr)."""
+    from transformers.utils import logging
+
+    enabled = logging.is_progress_bar_enabled()
+    logging.disable_progress_bar()
+    try:
+        yield
+    finally:
+        if enabled:
+            logging.enable_progress_bar()
 
 
 class _GenerationRequest:

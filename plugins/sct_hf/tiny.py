@@ -8,6 +8,7 @@ training code all start from it.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Iterable, Literal
 
@@ -18,20 +19,51 @@ SPECIAL_TOKENS = (PAD, UNK, BOS, EOS, *ROLE_TOKENS)
 
 #: a chat template in the common "role marker, content, end-of-turn" shape; tools are listed in a
 #: system turn and tool calls written as Hermes-style ``<tool_call>`` blocks (what sct_hf parses).
+#: A call's arguments are written as the JSON object they are, whether a message holds them as
+#: JSON text (OpenAI's form, the training rows') or as a mapping (what ``template_messages``
+#: hands templates), so a model sees its calls in the form it learned to write them.
+#: An assistant turn's text and its end are marked ``{% generation %}`` (for a loss on the
+#: assistant's tokens only, as trl's ``assistant_only_loss`` takes it: not on tool results).
+TOOLS_PREAMBLE = 'Tools you may call, one <tool_call>{"name": ..., "arguments": {...}}</tool_call> each:'
 CHAT_TEMPLATE = (
-    "{% if tools %}{{ '<|system|>\\nTools you may call, one <tool_call>{\"name\": ..., \"arguments\": {...}}"
-    "</tool_call> each:\\n' }}{% for tool in tools %}{{ tool | tojson }}{{ '\\n' }}{% endfor %}"
+    "{% if tools %}{{ '<|system|>\\n" + TOOLS_PREAMBLE + "\\n' }}{% for tool in tools %}{{ tool | tojson }}{{ '\\n' }}{% endfor %}"
     "{{ '</s>\\n' }}{% endif %}"
     "{% for message in messages %}"
-    "{{ '<|' + message['role'] + '|>\\n' + (message['content'] or '') }}"
+    "{{ '<|' + message['role'] + '|>\\n' }}"
+    "{% if message['role'] == 'assistant' %}{% generation %}"
+    "{{ message['content'] or '' }}"
     "{% for call in message.get('tool_calls') or [] %}"
-    "{{ '<tool_call>' + {'name': call['function']['name'], 'arguments': call['function']['arguments']} | tojson"
-    " + '</tool_call>' }}"
+    "{% set arguments = call['function']['arguments'] %}"
+    "{{ '<tool_call>{\"name\": ' + call['function']['name'] | tojson + ', \"arguments\": ' }}"
+    "{{ arguments if arguments is string else arguments | tojson }}{{ '}</tool_call>' }}"
     "{% endfor %}"
-    "{{ '</s>\\n' }}"
+    "{{ '</s>' }}{% endgeneration %}{{ '\\n' }}"
+    "{% else %}{{ (message['content'] or '') + '</s>\\n' }}{% endif %}"
     "{% endfor %}"
     "{% if add_generation_prompt %}{{ '<|assistant|>\\n' }}{% endif %}"
 )
+
+
+
+def tool_call_block(call: dict) -> str:
+    """An OpenAI-style tool call as ``CHAT_TEMPLATE`` writes it (the Hermes ``<tool_call>`` block)."""
+    function, arguments = call["function"], call["function"]["arguments"]
+    written = arguments if isinstance(arguments, str) else json.dumps(arguments, ensure_ascii=False)
+    return f'<tool_call>{{"name": {json.dumps(function["name"], ensure_ascii=False)}, "arguments": {written}}}</tool_call>'
+
+
+
+def conversation_texts(messages: Iterable[dict], tools: Iterable[dict] | None = None) -> list[str]:
+    """What ``CHAT_TEMPLATE`` writes for a conversation besides its markers: each message's text, each
+    tool call's block and, with ``tools``, the tools' turn; what a tokenizer for such
+    conversations is trained on (for plain chats: the messages' texts)."""
+    messages = list(messages)
+    texts = [m.get("content") or "" for m in messages]
+    texts += [tool_call_block(call) for m in messages for call in m.get("tool_calls") or []]
+    if tools:
+        texts += [TOOLS_PREAMBLE, *(json.dumps(tool, ensure_ascii=False) for tool in tools)]
+    return texts
+
 
 #: word-level pieces: a name (starting with a letter or ``_``) with the run of punctuation ending
 #: in ``[`` that opens it (``"], [above"``, ``": [[on"``: the list format's atom or action

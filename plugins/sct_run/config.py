@@ -54,6 +54,21 @@ class DomainConfig:
 
 
 @dataclass(frozen=True)
+class ExtraData:
+    """``[[data.extra]]``: ``n`` more training problems from the families of another registered suite
+    of the run's domain (none held out, none equal to a held-out problem), drawn with lengths as
+    those families draw them, e.g. ``bw-small-gather``'s towers for the tower building that
+    ``bw-small``'s stack tasks are too few to teach."""
+
+    suite: str
+    n: int
+
+    def __post_init__(self) -> None:
+        if self.n < 1:
+            raise ConfigError("n", f"must be at least 1, got {self.n}")
+
+
+@dataclass(frozen=True)
 class DataConfig:
     """The training build (``sct data build``); ``cot`` overrides the recipe's CoT writer.
 
@@ -65,7 +80,8 @@ class DataConfig:
     scaled to ``n``), whose held-out share is the paper's.  ``n`` counts training problems;
     ``held_out`` is the held-out share of all.
     ``suboptimal``: share of targets that are the planner's plans instead of certified optimal
-    ones; ``repeats``: training problems may repeat one another (never a held-out one).
+    ones; ``repeats``: training problems may repeat one another (never a held-out one);
+    ``extra``: more training problems from other suites of the domain (``ExtraData``).
     """
 
     mix: str = choice("domain", "domain", "paper")
@@ -81,8 +97,12 @@ class DataConfig:
     repeats: bool = False
     workers: int = 2
     seed: int = 0
+    extra: tuple[ExtraData, ...] = ()
 
     def __post_init__(self) -> None:
+        if self.extra and self.mix != "domain":
+            raise ConfigError("extra", "extra training problems go with mix = \"domain\" (the paper's mix is fixed; "
+                                         "set data.extra = [] with it)")
         if self.n < 1:
             raise ConfigError("n", f"must be at least 1, got {self.n}")
         if not 0 < self.held_out < 1:

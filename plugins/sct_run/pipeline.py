@@ -10,6 +10,7 @@ stopped.  ``run.json`` keeps the config: another config in the same folder is re
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 from dataclasses import dataclass, replace
@@ -88,8 +89,14 @@ class Pipeline:
 
     def _check_config(self) -> None:
         authors: dict[str, str | None] = {}
-        for arm in self.arms:
+        for index, arm in enumerate(self.arms):
             recipe, config = arm.recipe, self.config
+            learners = [stage.label for stage in arm.stages if stage.kind != "sft"]
+            if arm.cot == "tool-critique" and learners:
+                field = f"arms[{index}].stages" if config.arms else "recipe"
+                raise ConfigError(field, f"tool-critique conversations train with sft only: the rollouts of "
+                                         f"{', '.join(learners)} would have to call the tools, which sct's RL and DPO "
+                                         "trainers do not do")
             if recipe.cot_author == "teacher" and not config.teacher:
                 raise ConfigError("teacher", f"recipe '{recipe.name}' distils CoT from a teacher: set teacher = MODEL")
             if recipe.cot_author == "base" and not config.base_model.path:
@@ -102,16 +109,24 @@ class Pipeline:
                 raise ConfigError("arms", f"arms with CoT '{arm.cot}' have it written by different models; "
                                           "one run builds one dataset per CoT writer")
         self._check_generation_lengths()
+        domain = self.config.domain
+        if domain.induce_model and self.config.data.extra:
+            raise ConfigError("data.extra", "extra training problems come from the suites of a built-in domain; an "
+                                            f"induced domain has none ({CLEAR_EXTRA})")
+        if not domain.induce_model and not Path(domain.name).suffix:  # a built-in domain: check the extra suites now
+            extra_entries(self.sct, self.config.data.extra, domain.name)
 
     def _check_generation_lengths(self) -> None:
         """A model built here has ``base_model.max_position_embeddings`` positions for prompt and
-        answer: a generation limit that leaves the prompt none fails every call, so say so now."""
+        answer: a generation limit that leaves the prompt none fails every call, so say so now
+        (for the evaluation and the stages the run has)."""
         cfg = self.config.base_model
         if cfg.path:
             return
         limits = {"eval.max_tokens": self.config.eval.max_tokens}
+        used = {stage.kind for arm in self.arms for stage in arm.stages}
         for kind, settings in self.settings.items():
-            sampling = getattr(settings, "sampling", None)
+            sampling = getattr(settings, "sampling", None) if kind in used else None
             if getattr(sampling, "max_new_tokens", None) is not None:
                 limits[f"{kind}.sampling.max_new_tokens"] = sampling.max_new_tokens
         for field, tokens in limits.items():
@@ -249,6 +264,7 @@ class Pipeline:
                 max_length=cfg.max_length, seed=cfg.seed, scramble=10, goal="changed",
                 suite=cfg.suite if generated else None,
                 distribution="natural" if generated and cfg.lengths == "natural" else "weighted")
+            mix = replace(mix, entries=(*mix.entries, *extra_entries(self.sct, cfg.extra, domain.name)))
         folder = self.out / "data" if single else self.out / "data" / cot
         arm = next(arm for arm in self.arms if arm.cot == cot)
         config = BuildConfig(mix=mix, cot=cot, model=self.cot_author(arm), suboptimal=cfg.suboptimal,
@@ -262,7 +278,7 @@ class Pipeline:
         cfg = self.config.base_model
         if cfg.path:
             return BaseModel(label="base", model=cfg.path, built=False)
-        from sct_hf import build_tiny_model
+        from sct_hf import build_tiny_model, conversation_texts
         from sct_train import load_rows
 
         from sct_sdk.prompts import record_prompt_style
@@ -270,7 +286,8 @@ class Pipeline:
         folder, staging = self.out / "models" / "base", self.out / "models" / "base.tmp"
         shutil.rmtree(staging, ignore_errors=True)
         rows = [row for data in datas for row in load_rows(data.folder, "train")]
-        texts = [m["content"] for row in rows for m in row["messages"]]
+        texts = [text for row in rows for text in
+                 conversation_texts(row["messages"], json.loads(row["tools"]) if row.get("tools") else None)]
         build_tiny_model(staging, texts, tokenizer=cfg.tokenizer, vocab_size=cfg.vocab_size, hidden_size=cfg.hidden_size,
                          num_layers=cfg.num_layers, num_heads=cfg.num_heads,
                          max_position_embeddings=cfg.max_position_embeddings, seed=cfg.seed)
@@ -304,6 +321,32 @@ class Pipeline:
                           names={m.model: m.label for m in models})
         return EvalResult(folder=str(result.out), summary=result.summary,
                           files={k: str(v) for k, v in result.files.items()})
+
+
+#: how to train on the run's own problems alone (the embedded default adds Blocksworld towers)
+CLEAR_EXTRA = "set data.extra = [] to train on the run's domain alone"
+
+
+def extra_entries(sct: Sct, extra: tuple, domain: str) -> list[Any]:
+    """A training-only mix entry per ``[[data.extra]]`` table, lengths as its suite's families draw
+    them; each suite must be registered and draw problems of ``domain``."""
+    from sct_data import MixEntry
+
+    def files(suite: str) -> list[str]:
+        return [f.removesuffix(".pddl") for f in sct.suites.get(suite).domain_files]
+
+    entries = []
+    for index, table in enumerate(extra):
+        if table.suite not in sct.suites:
+            mine = ", ".join(name for name in sct.suites.names() if files(name) == [domain]) or "none"
+            raise ConfigError(f"data.extra[{index}].suite", f"unknown suite '{table.suite}' "
+                                                            f"(suites of '{domain}': {mine})")
+        if files(table.suite) != [domain]:
+            raise ConfigError(f"data.extra[{index}].suite", f"suite '{table.suite}' draws problems of "
+                                                            f"{', '.join(files(table.suite))}, not of the run's "
+                                                            f"domain '{domain}' ({CLEAR_EXTRA})")
+        entries.append(MixEntry(table.suite, table.n, 0, suite=table.suite, distribution="natural", max_length=60))
+    return entries
 
 
 def _same_problems(datas: dict[str, DataResult]) -> None:

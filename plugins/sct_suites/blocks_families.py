@@ -80,7 +80,11 @@ def moves_to_steps(init: Sequence[int], moves: Sequence[Move],
 
 @dataclass(frozen=True)
 class BlocksFamily:
-    """Stack, unstack or reorder tasks in the ``blocksworld`` domain.
+    """Stack, unstack, reorder or gather tasks in the ``blocksworld`` domain.
+
+    ``gather``: random towers (not all blocks on the table) into one tower: the bottom-up
+    tower building of ``stack`` from many more starting points than a table of blocks (3-5
+    blocks admit 150 stack tasks and over 150,000 gather tasks), as training data.
 
     ``blocks=(lo, hi)``: every task has a number of blocks drawn uniformly from ``lo..hi`` and
     random configurations of the family's kind, whatever the target length (a suite with the
@@ -88,7 +92,7 @@ class BlocksFamily:
     number of blocks follows the target length.
     """
 
-    name: str  # "stack", "unstack" or "reorder"
+    name: str  # "stack", "unstack", "reorder" or "gather"
     domain_file: str = "blocksworld.pddl"
     min_length: int = 2
     max_length: int = 2 * (MAX_BLOCKS - 1)
@@ -120,6 +124,8 @@ class BlocksFamily:
                     init[upper] = lower
             return init, [TABLE] * n
         n = max(2, min(MAX_BLOCKS, moves + rng.randint(-2, 1)))
+        if self.name == "gather":
+            return _not_on_table(rng, n), random_towers(rng, n, new_tower=0.0)
         return random_towers(rng, n), random_towers(rng, n)
 
     def _sized(self, rng: random.Random, n: int) -> tuple[list[int], list[int]]:
@@ -129,6 +135,8 @@ class BlocksFamily:
                 init, goal = [TABLE] * n, random_towers(rng, n, new_tower=0.0)
             elif self.name == "unstack":
                 init, goal = random_towers(rng, n), [TABLE] * n
+            elif self.name == "gather":
+                init, goal = _not_on_table(rng, n), random_towers(rng, n, new_tower=0.0)
             else:
                 init, goal = random_towers(rng, n), random_towers(rng, n)
             if init != goal:
@@ -183,6 +191,14 @@ class AlignFamily:
         extra = [Atom("aligned", (block_name(x), block_name(y))) for x, y in chosen]
         problem = blocks_problem("bw-align", "blocksworld-align", init, goal, extra)
         return CertifiedTask(self.name, problem, Plan(tuple(moves_to_steps(init, moves, rotates))), "gupta-nau+rotates")
+
+
+def _not_on_table(rng: random.Random, n: int) -> list[int]:
+    """Random towers of ``n`` blocks, at least one block on another (not a stack task's start)."""
+    while True:
+        below = random_towers(rng, n)
+        if any(d != TABLE for d in below):
+            return below
 
 
 def _optimal_or_none(init: list[int], goal: list[int]) -> list[Move] | None:

@@ -56,6 +56,9 @@ SUITES: tuple[Suite, ...] = (
           (STACK, UNSTACK, REORDER), distribution="normal", max_length=20),
     Suite("bw-small", "Blocksworld with 3-5 blocks: stack, unstack and reorder, every optimal length such "
                       "tasks have (2-16)", SMALL, distribution="natural", max_length=16),
+    Suite("bw-small-gather", "Blocksworld with 3-5 blocks: random towers into one tower (training data for "
+                             "tower building, which bw-small's 150 stack tasks are too few to teach)",
+          (BlocksFamily("gather", max_length=16, blocks=(3, 5)),), distribution="natural", max_length=16),
     Suite("bw-hard", "Blocksworld Hard: stack, unstack and reorder; lengths up to 60, balanced over buckets",
           (STACK, UNSTACK, REORDER)),
     Suite("bw-hard-stack", "Blocksworld Hard, stack: table blocks into one tower (stack-200)", (STACK,)),

@@ -1,4 +1,5 @@
-"""The recipes of the paper's tables (Tables 1-3): what each row trains on and how."""
+"""The recipes of the paper's tables (Tables 1-3): what each row trains on and how; and SCT+Critique, sct's
+own: SCT evaluated with the tool loop."""
 
 from __future__ import annotations
 
@@ -26,4 +27,7 @@ PAPER_RECIPES = (
            method="prompt-cot", paper="Prompt-CoT"),
     Recipe("Majority-Vote", "baseline: no training; k samples, the most frequent valid plan wins",
            method="majority-vote", paper="Majority Vote"),
+    Recipe("SCT+Critique", "SCT's data and stages, evaluated with the tool-critique loop (the model may check "
+                           "drafts with the task's validator, check_plan)",
+           cot="symbolic", stages=(SFT, CPO), method="tool-critique"),
 )

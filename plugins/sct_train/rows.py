@@ -65,22 +65,47 @@ def rows_prompt_style(rows: list[dict[str, Any]], model: str) -> str | None:
     return recorded_prompt_style(model) if Path(model).is_dir() else None
 
 
+def _first_answer(row: dict[str, Any]) -> int:
+    return next(i for i, m in enumerate(row["messages"]) if m["role"] == "assistant")
+
+
 def prompt_messages(row: dict[str, Any]) -> list[dict[str, Any]]:
-    """Every turn before the answer (system and user)."""
-    return row["messages"][:-1]
+    """Every turn before the first answer (system and user)."""
+    return row["messages"][:_first_answer(row)]
 
 
 def answer_text(row: dict[str, Any]) -> str:
+    """The final answer's text."""
     return row["messages"][-1]["content"]
 
 
+def uses_tools(rows: list[dict[str, Any]]) -> bool:
+    """Whether the rows hold tool conversations (``sct data build --cot tool-critique``)."""
+    return any(r.get("tools") for r in rows)
+
+
 def sft_dataset(rows: list[dict[str, Any]]):
-    """Conversational prompt/completion pairs: trl puts the loss on the completion only."""
+    """Conversational prompt/completion pairs: trl puts the loss on the completion only.  The
+    completion of a tool conversation is every turn from the first answer on (tool calls, tool
+    results, the final answer); its rows' ``tools`` go along for the chat template."""
     import datasets
 
-    return datasets.Dataset.from_list(
-        [{"prompt": prompt_messages(r), "completion": r["messages"][-1:]} for r in rows]
-    )
+    if not uses_tools(rows):
+        return datasets.Dataset.from_list([{"prompt": prompt_messages(r), "completion": r["messages"][-1:]} for r in rows])
+    return datasets.Dataset.from_list([
+        {"prompt": _every_key(prompt_messages(r)), "completion": _every_key(r["messages"][_first_answer(r):]),
+         "tools": r.get("tools")}
+        for r in rows
+    ])
+
+
+#: the keys of a message in a tool conversation
+MESSAGE_KEYS = ("role", "content", "tool_calls", "tool_call_id", "name")
+
+
+def _every_key(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Messages with every key of ``MESSAGE_KEYS`` (``None`` where unset): one Arrow schema for all rows."""
+    return [{k: m.get(k) for k in MESSAGE_KEYS} for m in messages]
 
 
 def rl_dataset(rows: list[dict[str, Any]]):

@@ -1,13 +1,15 @@
-"""Supervised fine-tuning with trl's SFTTrainer: loss on the assistant turn only."""
+"""Supervised fine-tuning with trl's SFTTrainer: loss on the assistant turns only (in a tool
+conversation, its tool calls and final answer, not the tool results)."""
 
 from __future__ import annotations
 
 import random
 from typing import TYPE_CHECKING, Any, Iterator
 
+from sct_sdk.errors import SctError
 from sct_sdk.trainers import TrainResult
 
-from .rows import rows_prompt_style, settings_rows, sft_dataset
+from .rows import rows_prompt_style, settings_rows, sft_dataset, uses_tools
 from .runtime import common_args, finished, load_tokenizer, peft_config, progress_callbacks, run_trainer
 from .settings import SFTSettings
 
@@ -78,8 +80,14 @@ def sft_trainer(settings: SFTSettings, progress: "ProgressTask | None" = None) -
                                         settings.seed)
 
     rows = settings_rows(settings)
-    args = SFTConfig(**common_args(settings), max_length=settings.max_length, completion_only_loss=True)
-    trainer = Trainer(model=settings.model, args=args, train_dataset=sft_dataset(rows),
-                      processing_class=load_tokenizer(settings.model), peft_config=peft_config(settings),
-                      callbacks=progress_callbacks(progress))
+    tokenizer = load_tokenizer(settings.model)
+    tools = uses_tools(rows)
+    if tools and "{% generation %}" not in (tokenizer.chat_template or ""):
+        raise SctError(f"{settings.data}: the rows are tool conversations, and the chat template of {settings.model} "
+                       "marks no assistant turns ({% generation %}), so the loss would fall on the tool results too; "
+                       "use a model whose template marks them (every model sct builds does)")
+    args = SFTConfig(**common_args(settings), max_length=settings.max_length, completion_only_loss=True,
+                     assistant_only_loss=tools)
+    trainer = Trainer(model=settings.model, args=args, train_dataset=sft_dataset(rows), processing_class=tokenizer,
+                      peft_config=peft_config(settings), callbacks=progress_callbacks(progress))
     return trainer, rows
