@@ -14,7 +14,7 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray,train,mcp]"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray,train,mcp,vla]"
 	touch $@
 
 # The main job: `sct run` on its embedded default (the SCT recipe at CPU scale) into runs/main.

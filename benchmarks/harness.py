@@ -81,6 +81,18 @@ def time_call(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
     return statistics.median(times), value
 
 
+def call_timings(fn: Callable[[], Any], calls: int, warmup: int = 5) -> list[float]:
+    """The wall time of each of ``calls`` calls of ``fn()`` in this process, after ``warmup`` calls."""
+    for _ in range(warmup):
+        fn()
+    out = []
+    for _ in range(calls):
+        start = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - start)
+    return out
+
+
 def fmt_s(seconds: float | None, note: str = "") -> str:
     if seconds is None:
         return note or "-"

@@ -28,21 +28,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from harness import fmt_s, print_table
+from harness import call_timings, fmt_s, print_table
 from validation import forty_step_problem
 
 WARMUP = 5
-
-
-def timings(fn, calls: int) -> list[float]:
-    for _ in range(WARMUP):
-        fn()
-    out = []
-    for _ in range(calls):
-        start = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - start)
-    return out
 
 
 async def mcp_timings(open_transport, arguments: dict, calls: int) -> list[float]:
@@ -97,11 +86,11 @@ def main() -> None:
     check = PlannerSession(sct, domain, problem).check_tool()
 
     measured = {
-        "validate_plan, direct function call": timings(lambda: tool.function(**arguments), args.calls),
-        "validate_plan, Tool.invoke(dict)": timings(lambda: tool.invoke(arguments), args.calls),
-        "validate_plan, Tool.invoke(JSON text)": timings(lambda: tool.invoke(json.dumps(arguments)), args.calls),
-        "check_plan (task-bound), direct function call": timings(lambda: check.function(plan=plan), args.calls),
-        "check_plan (task-bound), Tool.invoke(JSON text)": timings(lambda: check.invoke(json.dumps({"plan": plan})),
+        "validate_plan, direct function call": call_timings(lambda: tool.function(**arguments), args.calls),
+        "validate_plan, Tool.invoke(dict)": call_timings(lambda: tool.invoke(arguments), args.calls),
+        "validate_plan, Tool.invoke(JSON text)": call_timings(lambda: tool.invoke(json.dumps(arguments)), args.calls),
+        "check_plan (task-bound), direct function call": call_timings(lambda: check.function(plan=plan), args.calls),
+        "check_plan (task-bound), Tool.invoke(JSON text)": call_timings(lambda: check.invoke(json.dumps({"plan": plan})),
                                                                    args.calls),
     }
     sct_cli = str(Path(sys.executable).with_name("sct"))

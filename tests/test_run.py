@@ -269,7 +269,7 @@ def test_config_errors_name_the_field(overrides, message):
     ({"data": {"extra": [{"suite": "bw-small-gather", "n": 5}, {"suite": "prepare-experiment", "n": 5}]}},
      "config field 'data.extra[1].suite': suite 'prepare-experiment' draws problems of prepare-experiment, "
      "not of the run's domain 'blocksworld' (set data.extra = [] to train on the run's domain alone)"),
-    ({"domain": {"induce_model": "m", "demos": "d.json"}},
+    ({"domain": {"induce_model": "m", "demos": "d.json"}, "data": {"extra": [{"suite": "bw-small-gather", "n": 5}]}},
      "config field 'data.extra': extra training problems come from the suites of a built-in domain; an induced "
      "domain has none (set data.extra = [] to train on the run's domain alone)"),
     ({"data": {"cot": "tool-critique"}}, "config field 'recipe': tool-critique conversations train with sft only: "
@@ -310,6 +310,19 @@ def test_recipe_problems_are_reported_before_any_work(tmp_path):
     distill = runner.invoke(cli, ["run", "--recipe", "Self-Distill", "--out", str(tmp_path / "c")])
     assert "config field 'base_model.path'" in distill.stderr
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+@pytest.mark.parametrize("overrides, extra", [
+    ({}, [("bw-small-gather", 1000)]),
+    ({"domain": {"name": "blocksworld"}}, [("bw-small-gather", 1000)]),  # the same domain keeps them
+    ({"domain": {"name": "lamps"}}, []),  # the default's towers are Blocksworld's: another domain drops them
+    ({"domain": {"name": "blocksworld", "induce_model": "m", "demos": "d.json"}}, []),
+    ({"data": {"mix": "paper"}}, []),
+    ({"domain": {"name": "lamps"}, "data": {"extra": [{"suite": "lamps", "n": 3}]}}, [("lamps", 3)]),  # as set
+])
+def test_the_embedded_defaults_towers_go_with_its_domain(overrides, extra):
+    config = load_run_config(None, overrides)
+    assert [(e.suite, e.n) for e in config.data.extra] == extra
 
 
 def test_embedded_default_is_the_cpu_scale_sct_recipe(sct):
@@ -444,7 +457,7 @@ def test_the_paper_mix_as_training_data(tmp_path):
     from sct_run.pipeline import Pipeline
 
     sct = Sct()
-    pipeline = Pipeline(sct, load_run_config(None, {"data": {"mix": "paper", "n": 30, "workers": 1, "extra": []}}), tmp_path)
+    pipeline = Pipeline(sct, load_run_config(None, {"data": {"mix": "paper", "n": 30, "workers": 1}}), tmp_path)
     data = pipeline._data(pipeline._domain(), "none", single=True)
     assert (data.train, data.cot) == (30, "none")
     # 30 = 16 hard + 10 reorder + 4 align (largest remainder); held out at each entry's own ratio

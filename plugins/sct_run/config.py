@@ -263,6 +263,19 @@ def default_text() -> str:
     return read_text(Path(__file__).with_name(DEFAULT_FILE))
 
 
+def _default_for(overrides: dict[str, Any]) -> dict[str, Any]:
+    """The embedded default under ``overrides``: its extra training problems are Blocksworld towers,
+    so they go when the overrides train on another domain or on the paper's mix (unless they set
+    ``data.extra`` themselves)."""
+    default = tomllib.loads(default_text())
+    domain, data = overrides.get("domain", {}), overrides.get("data", {})
+    own = {"name": DomainConfig.name, "induce_model": DomainConfig.induce_model, **default.get("domain", {})}
+    elsewhere = any(key in domain and domain[key] != own[key] for key in ("name", "induce_model"))
+    if "extra" not in data and (elsewhere or data.get("mix", "domain") != "domain"):
+        default["data"]["extra"] = []
+    return default
+
+
 def load_run_config(path: str | None, overrides: dict[str, Any] | None = None) -> RunConfig:
     """The run config in ``path`` (default: the embedded default) with ``overrides`` merged on top.
 
@@ -272,7 +285,8 @@ def load_run_config(path: str | None, overrides: dict[str, Any] | None = None) -
     from sct_sdk.configs import merge, read_config_file
     from sct_sdk.errors import SctError
 
-    data = merge(read_config_file(path) if path else tomllib.loads(default_text()), overrides or {})
+    overrides = overrides or {}
+    data = merge(read_config_file(path) if path else _default_for(overrides), overrides)
     try:
         return RunConfig.of(data)
     except SctError as exc:
