@@ -145,15 +145,18 @@ def perceive_tool(sct: Sct) -> Tool:
     """A tool that reads a scene's state through a perception backend."""
     names = sct.perception_backends.names()
 
-    def perceive_scene(domain: str, problem: str, backend: str = names[0]) -> dict[str, Any]:
+    def perceive_scene(domain: str, problem: str, backend: str = names[0],
+                       options: dict[str, Any] | None = None) -> dict[str, Any]:
         """Read the current state of the scene with a perception backend.
 
         Args:
             domain: The PDDL domain, as text.
             problem: The PDDL problem naming the scene's objects, as text.
             backend: The perception backend: {names}.
+            options: The backend's options, e.g. {"model": "openai/gpt-4o", "image": "/path/view.png"} for vlm.
         """
-        return {"state": state_json(sct.perception_backends.get(backend).perceive(_task(sct, domain, problem)))}
+        backend_ = sct.perception_backends.get(backend)
+        return {"state": state_json(backend_.perceive(_task(sct, domain, problem), **(options or {})))}
 
     perceive_scene.__doc__ = perceive_scene.__doc__.replace("{names}", ", ".join(names))
     return Tool.from_function(perceive_scene)

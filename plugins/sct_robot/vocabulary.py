@@ -1,0 +1,32 @@
+"""What perception reads and what it is told: a domain's perceivable predicates (those actions
+change) and the task's known facts (the atoms of every other predicate: types, fixed relations)."""
+
+from __future__ import annotations
+
+from sct_sdk.model import Atom, Domain, State, Task
+
+
+def perceivable_predicates(domain: Domain) -> tuple[str, ...]:
+    """The predicates some action adds or deletes, in the domain's order."""
+    changed = {atom.predicate for schema in domain.actions.values() for atom in (*schema.add, *schema.delete)}
+    return tuple(name for name in domain.predicates if name in changed)
+
+
+def known_facts(task: Task) -> State:
+    """The initial atoms no action can change: given to perception, never perceived."""
+    perceivable = set(perceivable_predicates(task.domain))
+    return frozenset(atom for atom in task.problem.init if atom.predicate not in perceivable)
+
+
+def vocabulary_error(atom: Atom, task: Task) -> str | None:
+    """Why ``atom`` cannot be a perceived fact of ``task`` (``None`` when it can)."""
+    perceivable = perceivable_predicates(task.domain)
+    if atom.predicate not in perceivable:
+        return f"{atom}: '{atom.predicate}' is not a predicate to perceive (those are {', '.join(perceivable)})"
+    arity = task.domain.predicates[atom.predicate].arity
+    if len(atom.args) != arity:
+        return f"{atom}: '{atom.predicate}' takes {arity} argument(s), not {len(atom.args)}"
+    unknown = [arg for arg in atom.args if arg not in task.objects]
+    if unknown:
+        return f"{atom}: there is no object '{unknown[0]}' (objects: {', '.join(sorted(task.objects))})"
+    return None
