@@ -204,3 +204,14 @@ class Task:
     def objects(self) -> dict[str, str]:
         """Every object and constant with its type."""
         return {**self.domain.constants, **self.problem.objects}
+
+    def atom_error(self, atom: Atom) -> str | None:
+        """Why ``atom`` cannot be a fact of this task (an unknown predicate, the wrong number of
+        arguments, an unknown object); ``None`` when it can."""
+        predicate = self.domain.predicates.get(atom.predicate)
+        if predicate is None:
+            return f"unknown predicate '{atom.predicate}' (the domain has {', '.join(sorted(self.domain.predicates))})"
+        if predicate.arity != len(atom.args):
+            return f"{atom} has {len(atom.args)} argument(s); '{atom.predicate}' takes {predicate.arity}"
+        unknown = [a for a in atom.args if a not in self.objects]
+        return f"{atom} names the unknown object '{unknown[0]}'" if unknown else None

@@ -1,8 +1,10 @@
 """``sct eval`` through the real model plugins: a tiny local Hugging Face model, in-process and
 behind ``sct serve`` reached through litellm, and litellm's checks of bad model strings.
 
-The tiny model is randomly initialised, so nearly every answer is a failure; what matters is
-that every call is made, scored with its category, and the run completes.
+The tiny planner is randomly initialised, so nearly every answer is a failure; what matters is
+that every call is made, scored with its category, and the run completes.  The tiny critic has
+learnt one tool-critique conversation by heart, so its tool call, the verdict and the answer are
+known exactly.
 """
 
 from __future__ import annotations
@@ -25,7 +27,6 @@ from sct_cli.main import cli
 
 from sct_eval import FAILURE_CATEGORIES
 from sct_eval.sources import load_tasks
-from sct_tools import STOPS
 
 pytest.importorskip("sct_hf")
 pytest.importorskip("sct_litellm")
@@ -96,20 +97,59 @@ def test_a_served_model_is_evaluated_through_litellm(tiny_model: Path, tmp_path:
         assert data["runs"][0]["label"] == spec and data["runs"][0]["overall"]["failures"]["model-error"] == 0
 
 
-def test_tool_critique_against_a_served_model_ends_and_is_scored(tiny_model: Path, tmp_path: Path):
-    with served(tiny_model) as spec:
-        result = CliRunner().invoke(cli, ["eval", "--model", spec, "--suite", "bw-classic", "--n", "3",
-                                          "--method", "tool-critique", "--max-tokens", "24", "--max-tool-calls", "2",
+@pytest.fixture(scope="module")
+def critic_model(tmp_path_factory) -> tuple[Path, list[dict]]:
+    """A tiny model that has learnt one tool-critique conversation by heart (bw-classic's first task,
+    compact prompt): it calls ``check_plan`` on a wrong draft, reads the verdict, answers the plan."""
+    import torch
+    from transformers import AutoModelForCausalLM, AutoTokenizer
+
+    from sct_data.critique import critique_messages
+    from sct_hf import build_tiny_model, conversation_texts
+    from sct_sdk.prompts import record_prompt_style, task_messages
+
+    sct = Sct()
+    task = load_tasks(sct, "bw-classic", 1)[0].task
+    plan = sct.solve(task, "astar", optimal=True).plan
+    seed = next(f"e2e-{i}" for i in range(50)  # a seed whose draft is mutated: the verdict is a failure
+                if not json.loads(critique_messages(sct, task, plan, [], f"e2e-{i}")[0][1]["content"])["success"])
+    messages, tools = critique_messages(sct, task, plan, task_messages(task, "compact"), seed)
+    out = build_tiny_model(tmp_path_factory.mktemp("models") / "tiny-critic", conversation_texts(messages, tools),
+                           hidden_size=64, num_layers=2, num_heads=4, max_position_embeddings=1024)
+    record_prompt_style(out, "compact")
+    tokenizer, model = AutoTokenizer.from_pretrained(out), AutoModelForCausalLM.from_pretrained(out)
+    encoded = tokenizer.apply_chat_template(messages, tools=tools, return_dict=True, return_assistant_tokens_mask=True)
+    ids = torch.tensor([encoded["input_ids"]])
+    labels = torch.where(torch.tensor([encoded["assistant_masks"]]) == 1, ids, -100)
+    torch.manual_seed(0)
+    optimizer = torch.optim.AdamW(model.parameters(), lr=1e-2)
+    for _ in range(300):  # until greedy decoding repeats the assistant's turns
+        loss = model(input_ids=ids, labels=labels).loss
+        loss.backward()
+        optimizer.step()
+        optimizer.zero_grad()
+    model.save_pretrained(out)
+    return out, messages
+
+
+def test_tool_critique_against_a_served_model_calls_the_tool_and_is_scored(critic_model, tmp_path: Path):
+    model, learnt = critic_model
+    with served(model) as spec:
+        result = CliRunner().invoke(cli, ["eval", "--model", spec, "--suite", "bw-classic", "--n", "1",
+                                          "--method", "tool-critique", "--max-tokens", "300", "--max-tool-calls", "2",
                                           "--max-rounds", "3", "--out", str(tmp_path), "--json", "--no-plot"])
     assert result.exit_code == 0, result.output
     run = json.loads(result.stdout)["runs"][0]
-    assert run["method"] == "tool-critique" and run["overall"]["n"] == 3
-    assert run["overall"]["failures"]["model-error"] == 0 and run["overall"]["mean_tool_calls"] is not None
-    records = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
-    for record in records:
-        assert 1 <= record["rounds"] <= 3 and record["stopped"] in STOPS and len(record["tool_calls"]) <= 2
-        assert record["settings"] == {"max_tool_calls": 2, "max_rounds": 3, "max_tokens": 24, "temperature": 0.0}
-        assert 0 < record["completion_tokens"] <= 24 and (record["success"] or record["category"] is not None)
+    assert run["method"] == "tool-critique" and run["overall"]["mean_tool_calls"] == 1
+    [record] = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
+    assert record["settings"] == {"max_tool_calls": 2, "max_rounds": 3, "max_tokens": 300, "temperature": 0.0}
+    # the call went over HTTP as text, came back as a tool call, was run and recorded with its verdict
+    [call] = record["tool_calls"]
+    draft = json.loads(learnt[-3]["tool_calls"][0]["function"]["arguments"])
+    assert (call["round"], call["name"], call["ok"], json.loads(call["arguments"])) == (1, "check_plan", True, draft)
+    assert call["result"] == json.loads(learnt[-2]["content"]) and call["result"]["success"] is False
+    assert (record["rounds"], record["stopped"], record["agent_error"]) == (2, "answer", None)
+    assert record["completion"] == learnt[-1]["content"] and record["success"] is True  # the plan after the verdict
 
 
 @pytest.mark.parametrize("spec, env, message", [

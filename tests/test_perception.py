@@ -105,8 +105,8 @@ def test_a_bad_answer_goes_back_with_its_error():
 @pytest.mark.parametrize("answer, error", [
     (final([Atom("obj", ("b2",))]), "(obj b2): 'obj' is not a predicate to perceive (those are on-table, holding, "
                                     "hand_free, top, above)"),
-    ("<FINAL>[[top, b2, b3]]</FINAL>", "(top b2 b3): 'top' takes 1 argument(s), not 2"),
-    ("<FINAL>[[top, b9]]</FINAL>", "(top b9): there is no object 'b9'"),
+    ("<FINAL>[[top, b2, b3]]</FINAL>", "(top b2 b3) has 2 argument(s); 'top' takes 1"),
+    ("<FINAL>[[top, b9]]</FINAL>", "(top b9) names the unknown object 'b9'"),
     ("<FINAL>[[top, b2</FINAL>", "line 1: the list is not closed (missing ']')"),
 ])
 def test_after_two_retries_perception_gives_up_and_says_why(answer, error):

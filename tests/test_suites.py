@@ -252,8 +252,6 @@ def test_bw_small_has_3_to_5_blocks_of_every_family_with_natural_lengths():
 
 
 def test_bw_small_gather_builds_one_tower_from_random_towers_with_certified_optimal_plans():
-    from sct_suites import get_suite
-
     sct = Sct()
     domain = sct.domain_sources.get("blocksworld").load_domain()
     tasks = list(get_suite("bw-small-gather").tasks(40, 0))
@@ -266,4 +264,6 @@ def test_bw_small_gather_builds_one_tower_from_random_towers_with_certified_opti
         assert on_table != set(blocks)  # not a stack task: some block starts on another
         assert len(goal_table) == 1  # one tower
         assert sct.validate(Task(domain, problem), t.task.plan).success and len(t.task.plan) == t.length
+    for t in tasks[:12]:  # the plans are optimal: A* with an admissible heuristic finds none shorter
+        assert len(sct.solve(Task(domain, t.task.problem), "astar", optimal=True).plan) == t.length
     assert len({t.length for t in tasks}) >= 4

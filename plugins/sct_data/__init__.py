@@ -13,13 +13,14 @@ from typing import TYPE_CHECKING, Any
 
 _EXPORTS = {
     "BuildConfig": "config", "BuildResult": "builder", "COT_CHOICES": "config", "DatasetBuilder": "builder",
+    "MESSAGE_KEYS": "output",
     "Mix": "mix", "MixEntry": "mix", "PAPER_MIX": "mix", "RandomWalkFamily": "walk", "RandomWalkSampler": "walk",
     "WalkSource": "mix", "domain_text_of": "domain_mix", "held_out_for": "mix", "load_dataset": "output",
     "problem_key": "problems", "single_domain_mix": "domain_mix",
 }
 
 __all__ = [
-    "COT_CHOICES", "PAPER_MIX", "BuildConfig", "BuildResult", "DatasetBuilder", "Mix", "MixEntry", "RandomWalkFamily",
+    "COT_CHOICES", "MESSAGE_KEYS", "PAPER_MIX", "BuildConfig", "BuildResult", "DatasetBuilder", "Mix", "MixEntry", "RandomWalkFamily",
     "RandomWalkSampler", "WalkSource", "build_dataset", "domain_text_of", "held_out_for", "load_dataset",
     "problem_key", "single_domain_mix",
 ]
@@ -31,7 +32,7 @@ if TYPE_CHECKING:
     from .config import COT_CHOICES, BuildConfig
     from .domain_mix import domain_text_of, single_domain_mix
     from .mix import PAPER_MIX, Mix, MixEntry, WalkSource, held_out_for
-    from .output import load_dataset
+    from .output import MESSAGE_KEYS, load_dataset
     from .problems import problem_key
     from .walk import RandomWalkFamily, RandomWalkSampler
 

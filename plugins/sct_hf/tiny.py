@@ -44,13 +44,11 @@ CHAT_TEMPLATE = (
 )
 
 
-
 def tool_call_block(call: dict) -> str:
     """An OpenAI-style tool call as ``CHAT_TEMPLATE`` writes it (the Hermes ``<tool_call>`` block)."""
     function, arguments = call["function"], call["function"]["arguments"]
     written = arguments if isinstance(arguments, str) else json.dumps(arguments, ensure_ascii=False)
     return f'<tool_call>{{"name": {json.dumps(function["name"], ensure_ascii=False)}, "arguments": {written}}}</tool_call>'
-
 
 
 def conversation_texts(messages: Iterable[dict], tools: Iterable[dict] | None = None) -> list[str]:

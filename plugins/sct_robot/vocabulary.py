@@ -23,10 +23,4 @@ def vocabulary_error(atom: Atom, task: Task) -> str | None:
     perceivable = perceivable_predicates(task.domain)
     if atom.predicate not in perceivable:
         return f"{atom}: '{atom.predicate}' is not a predicate to perceive (those are {', '.join(perceivable)})"
-    arity = task.domain.predicates[atom.predicate].arity
-    if len(atom.args) != arity:
-        return f"{atom}: '{atom.predicate}' takes {arity} argument(s), not {len(atom.args)}"
-    unknown = [arg for arg in atom.args if arg not in task.objects]
-    if unknown:
-        return f"{atom}: there is no object '{unknown[0]}' (objects: {', '.join(sorted(task.objects))})"
-    return None
+    return task.atom_error(atom)

@@ -7,7 +7,7 @@ import re
 from sct_pddl import read_state_list
 
 from sct_sdk.errors import PlanFormatError
-from sct_sdk.model import Atom, State, Task
+from sct_sdk.model import State, Task
 
 _PDDL_ATOM = re.compile(r"\(([^()]*)\)")
 
@@ -28,8 +28,9 @@ def read_state(state: list[list[str]] | str, task: Task) -> State:
             raise PlanFormatError(f"state: expected PDDL atoms '(predicate arg ...)', found {stray.split()[0]!r}")
         text = "[" + ", ".join("[" + ", ".join(m.split()) + "]" for m in _PDDL_ATOM.findall(state)) + "]"
     atoms = read_state_list(text, task)
-    for atom in atoms:
-        _check(atom, task)
+    for atom in sorted(atoms):
+        if (error := task.atom_error(atom)) is not None:
+            raise PlanFormatError(f"state: {error}")
     return atoms
 
 
@@ -37,15 +38,3 @@ def state_json(state: State) -> list[list[str]]:
     """A state as sorted JSON lists ``[["on", "a", "b"], ...]``."""
     return [[atom.predicate, *atom.args] for atom in sorted(state)]
 
-
-def _check(atom: Atom, task: Task) -> None:
-    predicate = task.domain.predicates.get(atom.predicate)
-    if predicate is None:
-        raise PlanFormatError(f"state: unknown predicate '{atom.predicate}' (the domain has "
-                              f"{', '.join(sorted(task.domain.predicates))})")
-    if predicate.arity != len(atom.args):
-        raise PlanFormatError(f"state: {atom} has {len(atom.args)} argument(s); '{atom.predicate}' takes {predicate.arity}")
-    objects = task.objects
-    unknown = [a for a in atom.args if a not in objects]
-    if unknown:
-        raise PlanFormatError(f"state: {atom} names the unknown object '{unknown[0]}'")

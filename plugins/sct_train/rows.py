@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from sct_data import MESSAGE_KEYS
+
 from sct_sdk.errors import SctError
 from sct_sdk.files import read_jsonl
 
@@ -99,12 +101,9 @@ def sft_dataset(rows: list[dict[str, Any]]):
     ])
 
 
-#: the keys of a message in a tool conversation
-MESSAGE_KEYS = ("role", "content", "tool_calls", "tool_call_id", "name")
-
-
 def _every_key(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Messages with every key of ``MESSAGE_KEYS`` (``None`` where unset): one Arrow schema for all rows."""
+    """Messages with every key a dataset's messages have (``sct_data.MESSAGE_KEYS``; ``None`` where
+    unset): one Arrow schema for all rows."""
     return [{k: m.get(k) for k in MESSAGE_KEYS} for m in messages]
 
 
