@@ -14,7 +14,7 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray,train,mcp,vla]"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test,peers,data,llm,hf,ray,train,mcp,vla,robot,ur]"
 	touch $@
 
 # The main job: `sct run` on its embedded default (the SCT recipe at CPU scale) into runs/main.
@@ -35,3 +35,4 @@ bench: setup
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/validation.py
 	$(BIN)/python benchmarks/corpus.py
+	$(BIN)/python benchmarks/startup.py

@@ -27,6 +27,14 @@ class DomainSource(Protocol):
     def load_domain(self, **options: Any) -> Domain: ...
 
 
+def check_options(component: str, options: Iterable[str], allowed: Sequence[str]) -> None:
+    """An ``SctError`` for the first of ``options`` (names) not in ``allowed``:
+    ``the pybullet robot backend takes no option 'x' (options: scene, world, ...)``."""
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise SctError(f"the {component} takes no option '{unknown[0]}' (options: {', '.join(allowed)})")
+
+
 def domain_source_text(source: DomainSource) -> str:
     """The PDDL text of a domain source (its optional ``text()``); an ``SctError`` for one without."""
     text = getattr(source, "text", None)
@@ -105,3 +113,17 @@ class ExecutionReport:
     ok: bool
     message: str = ""
     data: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The report as JSON data: ``data`` keeps the values JSON can hold (not a ``World``)."""
+        import json
+
+        def plain(value: Any) -> bool:
+            try:
+                json.dumps(value)
+            except (TypeError, ValueError):
+                return False
+            return True
+
+        return {"ok": self.ok, "completed": self.completed, "total": self.total, "message": self.message,
+                "data": {key: value for key, value in self.data.items() if plain(value)}}

@@ -28,6 +28,21 @@ def choice(default: Any, *choices: str) -> Any:
     return dataclasses.field(default=default, metadata={"choices": choices})
 
 
+def name_values(pairs: tuple[str, ...] | list[str], option: str) -> dict[str, Any]:
+    """``NAME=VALUE`` command-line pairs (``--option host=10.0.0.2 --option speed=0.1``) as a
+    mapping, each value read as JSON where it is JSON and kept as a string where not."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        if not sep or not name:
+            raise SctError(f"{option} {pair!r}: write NAME=VALUE")
+        try:
+            out[name] = json.loads(value)
+        except json.JSONDecodeError:
+            out[name] = value
+    return out
+
+
 def read_config_file(path: str | Path) -> dict[str, Any]:
     """The mapping in a ``.toml`` or ``.json`` file; a syntax error says where."""
     path = Path(path)

@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+#: how many characters of the user's input an error message quotes at most
+CLIP_LIMIT = 80
+
+
+def clip(text: str, limit: int = CLIP_LIMIT) -> str:
+    """``text``, or its first ``limit`` characters and its length when longer
+    (``aaaa... (10485760 characters)``): an error must not echo a 10 MB input."""
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
 
 class SctError(Exception):
     """Base class of every error sct reports to the user without a traceback."""
 
     exit_code = 2
+    #: the ``ToolError.kind`` an agent tool reports it as
+    tool_kind = "internal"
 
 
 class PDDLError(SctError):

@@ -11,14 +11,12 @@ from typing import TYPE_CHECKING, Any, Callable, TypeVar
 import pluggy
 
 from .errors import SctError, UnknownComponentError
-from .events import Event
-from .files import read_text
-from .model import Domain, Plan, Problem, Task
-from .planners import Planner, SearchResult, SolveOptions
 from .plugins import create_plugin_manager
 from .registry import Registry
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the data model loads on first use: ``sct --help`` needs none of it
+    from .model import Domain, Plan, Problem, Task
+    from .planners import Planner, SearchResult, SolveOptions
     from .components import (
         CotWriter,
         DomainSource,
@@ -36,7 +34,19 @@ if TYPE_CHECKING:
     from .validators import ValidationResult, Validator
 
 T = TypeVar("T")
-SOLVE_OPTIONS = tuple(f.name for f in fields(SolveOptions))
+
+
+def _solve_options() -> tuple[str, ...]:
+    """The field names of ``SolveOptions``."""
+    from .planners import SolveOptions
+
+    return tuple(f.name for f in fields(SolveOptions))
+
+
+def __getattr__(name: str) -> Any:  # ``SOLVE_OPTIONS`` without importing the planners at import
+    if name == "SOLVE_OPTIONS":
+        return _solve_options()
+    raise AttributeError(f"module 'sct_sdk.host' has no attribute '{name}'")
 
 
 class Sct:
@@ -153,6 +163,8 @@ class Sct:
     def load_task(self, domain_file: str | Path, problem_file: str | Path) -> Task:
         """Read and parse a domain file and a problem file."""
         domain = self.parse_domain(_read(domain_file), str(domain_file))
+        from .model import Task
+
         return Task(domain, self.parse_problem(_read(problem_file), domain, str(problem_file)))
 
     def write_domain(self, domain: Domain) -> str:
@@ -180,10 +192,13 @@ class Sct:
         """Solve ``task`` with the named planner.  ``options`` (a ``SolveOptions``) or its fields
         as keywords (``optimal=True, timeout_s=10``); a name that is no field is an ``SctError``
         listing the valid ones."""
-        unknown = sorted(set(fields) - set(SOLVE_OPTIONS))
+        from .planners import SolveOptions
+
+        names = _solve_options()
+        unknown = sorted(set(fields) - set(names))
         if unknown:
             raise SctError(f"unknown solve option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} "
-                           f"(valid: {', '.join(SOLVE_OPTIONS)})")
+                           f"(valid: {', '.join(names)})")
         chosen = options if options is not None else SolveOptions()
         if fields:
             chosen = replace(chosen, **fields)
@@ -195,6 +210,8 @@ class Sct:
 
     def emit(self, kind: str, stage: str, message: str = "", **fields: Any) -> None:
         """Send a progress/report event to every plugin that listens."""
+        from .events import Event
+
         self.hook.sct_on_event(event=Event(kind=kind, stage=stage, message=message, **fields))
 
     def progress(self, name: str, total: int | None = None, *, unit: str = "", info: str = "") -> "ProgressTask":
@@ -207,6 +224,8 @@ class Sct:
 
 
 def _read(path: str | Path) -> str:
+    from .files import read_text
+
     return read_text(path, errors="replace")
 
 

@@ -23,9 +23,16 @@ REASON_PATTERN = re.compile(r"<REASON>((?:(?!<REASON>).)*?)</REASON>", re.DOTALL
 
 
 def extract_final(text: str) -> str | None:
-    """The content of the last ``<FINAL>...</FINAL>`` in ``text``, or ``None``."""
-    matches = FINAL_PATTERN.findall(text)
-    return matches[-1] if matches else None
+    """The content of the last ``<FINAL>...</FINAL>`` in ``text``, or ``None``: the last match of
+    ``FINAL_PATTERN``, found with a few string searches instead of the regular expression's
+    look-ahead at every character.  That match opens at the last ``<FINAL>`` before the last
+    ``</FINAL>`` and closes at the first ``</FINAL>`` after it."""
+    close = text.rfind("</FINAL>")
+    start = text.rfind("<FINAL>", 0, close) if close >= 0 else -1
+    if start < 0:
+        return None
+    start += len("<FINAL>")
+    return text[start:text.find("</FINAL>", start)]
 
 
 def paper_names(objects: Iterable[str]) -> dict[str, str]:

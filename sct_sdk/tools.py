@@ -27,7 +27,8 @@ _ARG = re.compile(r"^(\w+)(?:\s*\([^()\n]*\))?:\s*(.*)$")
 class ToolError:
     """Why a tool call failed: a ``kind`` a program can branch on and a message for the model."""
 
-    #: "bad-arguments" | "unknown-tool" | "pddl" | "plan-format" | "unknown-component" | "internal";
+    #: "bad-arguments" | "unknown-tool" | "pddl" | "plan-format" | "unknown-component" | "perception" |
+    #: "skill" | "internal";
     #: "limit" from an agent loop whose tool-call budget is spent (``sct_tools.agent``)
     kind: str
     message: str
@@ -166,7 +167,7 @@ class Tool:
         except UnknownComponentError as exc:
             return _failure("unknown-component", str(exc))
         except SctError as exc:
-            return _failure("internal", str(exc))
+            return _failure(exc.tool_kind, str(exc))
         except Exception as exc:  # noqa: BLE001 (a tool call must never take the agent loop down)
             return _failure("internal", f"{type(exc).__name__}: {exc}")
         return ToolResult(ok=True, value=value)

@@ -7,7 +7,10 @@ from pathlib import Path
 
 import pytest
 
-for _var, _value in {"HF_HUB_OFFLINE": "1", "HF_HUB_DISABLE_TELEMETRY": "1", "LITELLM_LOCAL_MODEL_COST_MAP": "True"}.items():
+# SCT_CACHE_DIR empty: tarski's verdicts on domains stay in memory (each test session, and each
+# child process, checks every domain again) and nothing is written under the user's ~/.cache.
+for _var, _value in {"HF_HUB_OFFLINE": "1", "HF_HUB_DISABLE_TELEMETRY": "1", "LITELLM_LOCAL_MODEL_COST_MAP": "True",
+                     "SCT_CACHE_DIR": ""}.items():
     os.environ.setdefault(_var, _value)
 
 REPO = Path(__file__).resolve().parents[1]

@@ -185,7 +185,9 @@ def test_hand_made_trace_with_a_dead_end_and_heuristics(sct, task):
 
 
 def test_real_gbfs_trace_with_dead_ends(sct):
-    task = sct.load_task(IPC_CORPUS / "pegsol-08-strips/domain.pddl", IPC_CORPUS / "pegsol-08-strips/p01.pddl")
+    # dead ends met at most twice per step, so the text names each (max_dead_ends)
+    task = sct.load_task(IPC_CORPUS / "barman-sat11-strips/domain.pddl",
+                         IPC_CORPUS / "barman-sat11-strips/pfile06-022.pddl")
     result = sct.solve(task, planner="gbfs", trace=True, timeout_s=30)
     assert result.solved and result.trace.dead_ends
     text = SymbolicCotWriter().write(task, result.plan, result.trace)

@@ -156,7 +156,8 @@ def test_tool_critique_against_a_served_model_calls_the_tool_and_is_scored(criti
     ("openai/gpt-4o", {"OPENAI_API_KEY": None}, "error: model 'openai/gpt-4o': set OPENAI_API_KEY in the environment"),
     ("openai/tiny@http://127.0.0.1:9/v1", {}, "error: model 'openai/tiny': cannot reach the server at "
                                               "http://127.0.0.1:9/v1"),
-    ("nosuchprovider/xyz", {}, "error: model 'nosuchprovider/xyz': litellm cannot tell which provider serves it"),
+    ("nosuchprovider/xyz", {}, "error: model 'nosuchprovider/xyz': no model directory at nosuchprovider/xyz, and "
+                               "litellm cannot tell which provider serves it"),
 ])
 def test_bad_model_strings_stop_before_any_work_with_exit_2(spec, env, message, tmp_path: Path, monkeypatch):
     for name, value in env.items():

@@ -58,8 +58,6 @@ def test_the_last_final_counts_and_nested_openings_are_skipped(sct, bw):
     ("<FINAL>[[pick-up, b4, t1, r0]]", "no-final", "the completion holds no <FINAL>...</FINAL>"),
     ("<FINAL>first pick up b4</FINAL>", "unparsable", "line 1: expected one '(action arg ...)', found 'first pick up b4'"),
     ("<FINAL>[[pick-up, b4, t1, r0]</FINAL>", "unparsable", "line 1: the list is not closed (missing ']')"),
-    ("<FINAL>[[pick-up, 99, 1, 0]]</FINAL>", "unparsable",
-     "line 1: action 'pick-up': unknown object '99' (no object is named '99' or a name followed by the number 99)"),
 ])
 def test_completions_without_a_plan(sct, bw, text, category, detail):
     task, _ = bw
@@ -70,6 +68,8 @@ def test_completions_without_a_plan(sct, bw, text, category, detail):
 
 def test_an_invalid_step_and_a_short_plan(sct, bw):
     task, plan = bw
+    unknown = score_completion(sct, "<FINAL>[[pick-up, 99, 1, 0]]</FINAL>", task)  # as 'b99' would be
+    assert (unknown.category, unknown.first_failure["kind"]) == ("invalid-step", "unknown-object")
     verdict = score_completion(sct, f"<FINAL>{format_plan(Plan((plan[0], *plan.steps)))}</FINAL>", task)
     assert verdict.category == "invalid-step"
     assert verdict.first_failure["index"] == 1 and verdict.first_failure["kind"] == "unsatisfied-precondition"

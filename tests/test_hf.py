@@ -129,7 +129,7 @@ def test_sampling_with_a_seed_is_reproducible_and_n_gives_n_choices(model):
 
 
 def test_bad_requests_are_refused_with_the_reason(model):
-    with pytest.raises(ChatRequestError, match="max_tokens must be a positive integer, got 0"):
+    with pytest.raises(ChatRequestError, match="^max_tokens: input should be greater than or equal to 1, got 0$"):
         model.chat(USER, max_tokens=0)
     with pytest.raises(ChatRequestError, match="more than the model's context of 64 tokens"):
         model.chat(USER, max_tokens=100)

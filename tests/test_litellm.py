@@ -29,9 +29,10 @@ class ScriptedAPI:
     """An OpenAI-compatible endpoint on 127.0.0.1: the i-th request gets ``script[i]``
     (an HTTP status, or ``("slow", seconds)``); past the script, 200 with 'reply N'."""
 
-    def __init__(self, script=(), delay: float = 0.0):
+    def __init__(self, script=(), delay: float = 0.0, models: list[dict] | None = None):
         self.script = list(script)
         self.delay = delay
+        self.models = models  # what GET /models lists (None: the route is not there)
         self.requests: list[dict] = []
         self.in_flight = self.max_in_flight = 0
         self._lock = threading.Lock()
@@ -42,6 +43,15 @@ class ScriptedAPI:
 
             def log_message(self, *args):
                 pass
+
+            def do_GET(self):
+                found = api.models is not None and self.path.endswith("/models")
+                data = json.dumps({"object": "list", "data": api.models} if found else {"error": "not found"}).encode()
+                self.send_response(200 if found else 404)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
 
             def do_POST(self):
                 body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
@@ -93,8 +103,8 @@ class ScriptedAPI:
 def api():
     servers = []
 
-    def start(script=(), delay=0.0):
-        servers.append(ScriptedAPI(script, delay))
+    def start(script=(), delay=0.0, models=None):
+        servers.append(ScriptedAPI(script, delay, models))
         return servers[-1]
 
     yield start
@@ -338,7 +348,8 @@ def test_self_hosted_server_needs_no_api_key(api, monkeypatch):
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     server = api()
     model = LiteLLMModel("openai/scripted", api_base=server.url)
-    assert model.check() == {"model": "scripted", "provider": "openai", "api_base": server.url, "prompt_style": None}
+    assert model.check() == {"model": "scripted", "provider": "openai", "api_base": server.url, "prompt_style": None,
+                             "context_length": None}
     assert model.chat(USER).choices[0].message.content == "reply 1"
 
 
@@ -368,8 +379,51 @@ def test_models_check_command_exit_codes(api):
     ok = runner.invoke(cli, ["models", "check", f"openai/scripted@{server.url}"])
     assert ok.exit_code == 0
     assert json.loads(ok.stdout) == {"spec": f"openai/scripted@{server.url}", "ok": True, "model": "scripted",
-                                     "provider": "openai", "api_base": server.url, "prompt_style": None}
+                                     "provider": "openai", "api_base": server.url, "prompt_style": None,
+                                     "context_length": None}
     assert server.requests == []  # checking sends no chat request
     bad = runner.invoke(cli, ["models", "check", f"openai/tiny@http://127.0.0.1:{closed_port()}/v1"])
     assert bad.exit_code == 2
     assert bad.stderr.count("\n") == 1 and bad.stderr.startswith("error: model 'openai/tiny': cannot reach")
+
+
+def test_a_model_the_server_does_not_list_fails_before_any_request(api):
+    server = api(models=[{"id": "tiny", "object": "model", "max_model_len": 512}, {"id": "base", "object": "model"}])
+    with pytest.raises(ModelConfigError) as info:
+        LiteLLMModel("openai/tinny", api_base=server.url).check()
+    assert str(info.value) == f"model 'openai/tinny': the server at {server.url} does not serve 'tinny'; it serves 'tiny', 'base'"
+    model = LiteLLMModel("openai/tiny", api_base=server.url)
+    assert model.check()["context_length"] == 512 and model.context_length == 512  # vLLM's max_model_len
+    runner = CliRunner()
+    bad = runner.invoke(cli, ["models", "check", f"openai/tinny@{server.url}"])
+    assert bad.exit_code == 2 and bad.stderr.count("\n") == 1 and "does not serve 'tinny'" in bad.stderr
+    assert runner.invoke(cli, ["models", "check", f"openai/base@{server.url}"]).exit_code == 0
+    assert server.requests == []
+
+
+def test_a_folder_that_is_no_model_directory_is_named_as_such(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "notes.txt").write_text("x")
+    runner = CliRunner()
+    for spec, message in [
+        (str(tmp_path / "empty"), (f"model '{tmp_path / 'empty'}': no model directory at {tmp_path / 'empty'} "
+                                   "(the folder holds no config.json)")),
+        ("./missing/model", "model './missing/model': no model directory at missing/model (no such folder)"),
+        ("notes.txt", "model 'notes.txt': no model directory at notes.txt (it is a file)"),
+        ("runs/models/base", ("model 'runs/models/base': no model directory at runs/models/base, and litellm "
+                              "cannot tell which provider serves it")),
+    ]:
+        result = runner.invoke(cli, ["models", "check", spec])
+        assert result.exit_code == 2 and result.stderr.count("\n") == 1, result.stderr
+        assert result.stderr.startswith(f"error: {message}"), result.stderr
+
+
+def test_a_malformed_server_url_is_named_as_such():
+    for spec, tail in [("openai/NAME@notaurl", "notaurl"), ("openai/x@127.0.0.1:8000/v1", "127.0.0.1:8000/v1"),
+                       ("openai/x@http://h:99999/v1", "http://h:99999/v1")]:
+        with pytest.raises(ModelConfigError) as info:
+            litellm_only().model(spec)
+        assert str(info.value).startswith(f"model '{spec}': the server URL '{tail}' is malformed; write MODEL@http://")
+    result = CliRunner().invoke(cli, ["models", "check", "openai/NAME@notaurl"])
+    assert result.exit_code == 2 and "the server URL 'notaurl' is malformed" in result.stderr

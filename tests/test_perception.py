@@ -138,10 +138,12 @@ def test_perceive_scene_passes_the_backends_options(tmp_path):
     sct.models.get("scripted/vlm").answers.append(final(PERCEIVED))
     domain, problem = SCT.write_domain(TASK.domain), SCT.write_problem(TASK.problem, TASK.domain)
     result = sct.tools.get("perceive_scene").invoke(
-        {"domain": domain, "problem": problem, "options": {"model": "scripted/vlm", "image": str(view)}})
+        {"domain": domain, "problem": problem, "backend": "vlm",
+         "options": {"model": "scripted/vlm", "image": str(view)}})
     assert result.ok and result.value["state"] == [[a.predicate, *a.args] for a in sorted(TASK.problem.init)]
-    missing = sct.tools.get("perceive_scene").invoke({"domain": domain, "problem": problem})
-    assert not missing.ok and "needs a vision model" in json.loads(missing.text())["error"]["message"]
+    missing = sct.tools.get("perceive_scene").invoke({"domain": domain, "problem": problem, "backend": "vlm"})
+    error = json.loads(missing.text())["error"]
+    assert not missing.ok and error["kind"] == "perception" and "needs a vision model" in error["message"]
 
 
 # --- noise ---------------------------------------------------------------------------------------

@@ -14,7 +14,7 @@ from sct_sdk.errors import PluginError, UnknownComponentError
 from sct_sdk.plugins import plugin_records
 from sct_sdk.registry import Registry
 
-BUILT_IN = {"pddl", "search", "validator", "fast-downward"}
+BUILT_IN = {"pddl", "search", "validator", "fast-downward", "robot", "pybullet", "ur"}
 
 
 def names(pm: pluggy.PluginManager) -> set[str]:

@@ -138,22 +138,51 @@ def test_requests_that_arrive_together_are_generated_together(model_dir):
     async def scenario():
         batcher = Batcher(model, max_batch=8)
         batcher.start()
-        calls = [batcher.chat(m, max_tokens=4, temperature=0) for m in short]
-        calls.append(batcher.chat(short[0], max_tokens=3, temperature=0))  # other options
-        calls.append(batcher.chat(short[1], max_tokens=4, temperature=1.0, seed=3))  # seeded: alone
-        calls.append(batcher.chat(too_long, max_tokens=4, temperature=0))  # fails the first batch
-        results = await asyncio.gather(*calls, return_exceptions=True)
+        requests = [(m, {"max_tokens": 4, "temperature": 0}) for m in short]
+        requests.append((short[0], {"max_tokens": 3, "temperature": 0}))  # other options
+        requests.append((short[1], {"max_tokens": 4, "temperature": 1.0, "seed": 3}))  # seeded: alone
+        prompts = [await batcher.encode(m, **options) for m, options in requests]
+        results = await asyncio.gather(*(batcher.generate(p, **o) for p, (_, o) in zip(prompts, requests)))
+        with pytest.raises(ChatRequestError, match="more than the model's context"):  # refused before any batch
+            await batcher.chat(too_long, max_tokens=4, temperature=0)
         await batcher.stop()
         return batcher.batch_sizes, results
 
     sizes, results = asyncio.run(scenario())
-    assert sizes == [4, 1, 1, 1, 1, 1, 1]  # the failed batch of 4, then each alone
+    assert sizes == [3, 1, 1]
     expected = [model.chat(m, max_tokens=4, temperature=0) for m in short]
     assert [r.choices[0].message for r in results[:3]] == [e.choices[0].message for e in expected]
     assert results[3].usage.completion_tokens <= 3
     alone = model.chat(short[1], max_tokens=4, temperature=1.0, seed=3)
     assert results[4].choices[0].message == alone.choices[0].message
-    assert isinstance(results[5], ChatRequestError) and "more than the model's context" in str(results[5])
+
+
+def test_a_failing_batch_is_rerun_one_request_at_a_time(model_dir, monkeypatch):
+    model = HFModel(model_dir).load()
+    conversations = [[{"role": "user", "content": f"stack a {w}"}] for w in ("b", "b plan", "clear")]
+    generate_batch = model.generate_batch
+
+    def failing_on_plan(prompts, listeners, **options):  # a failure of one request's own (out of memory, ...)
+        if any(len(p.ids) == 10 for p in prompts):
+            raise RuntimeError("out of memory")
+        return generate_batch(prompts, listeners, **options)
+
+    monkeypatch.setattr(model, "generate_batch", failing_on_plan)
+
+    async def scenario():
+        batcher = Batcher(model, max_batch=8)
+        batcher.start()
+        prompts = [await batcher.encode(m, max_tokens=3, temperature=0) for m in conversations]
+        assert [len(p.ids) for p in prompts] == [9, 10, 9]
+        results = await asyncio.gather(*(batcher.generate(p, max_tokens=3, temperature=0) for p in prompts),
+                                       return_exceptions=True)
+        await batcher.stop()
+        return batcher.batch_sizes, results
+
+    sizes, results = asyncio.run(scenario())
+    assert sizes == [3, 1, 1, 1]
+    assert isinstance(results[1], RuntimeError)
+    assert [r.usage.prompt_tokens for r in (results[0], results[2])] == [9, 9]
 
 
 def test_valid_requests_batch_without_a_failing_one(model_dir):
@@ -163,7 +192,9 @@ def test_valid_requests_batch_without_a_failing_one(model_dir):
     async def scenario():
         batcher = Batcher(model, max_batch=4)
         batcher.start()
-        replies = await asyncio.gather(*(batcher.chat(m, max_tokens=3, temperature=0) for m in conversations))
+        # encoded first (in a worker thread, as the server does), so that all five wait together
+        prompts = [await batcher.encode(m, max_tokens=3, temperature=0) for m in conversations]
+        replies = await asyncio.gather(*(batcher.generate(p, max_tokens=3, temperature=0) for p in prompts))
         await batcher.stop()
         return batcher.batch_sizes, replies
 

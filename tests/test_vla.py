@@ -58,21 +58,25 @@ def _policy(observation: dict) -> dict:
             "image_shape": list(observation["observation/image"].shape)}
 
 
-def _serve(ready) -> None:
-    """openpi's WebsocketPolicyServer protocol: metadata first, a reply per observation, a text
-    frame (the traceback) and close 1011 on an error; ``mode = close`` closes without a reply."""
+def serve_openpi(ready, answerer) -> None:
+    """openpi's WebsocketPolicyServer protocol on 127.0.0.1 (its port sent to ``ready``): metadata
+    first, a reply per observation, a text frame (the traceback) and close 1011 on an error.
+    ``answerer(path)`` gives each connection its function from an observation to the reply;
+    ``None`` for a reply closes the connection without one."""
     from websockets.exceptions import ConnectionClosed
     from websockets.sync.server import serve
 
     def handler(connection):
+        answer = answerer(connection.request.path)
         connection.send(msgpack.packb(METADATA, default=_openpi_default))
         while True:
             try:
                 observation = msgpack.unpackb(connection.recv(), object_hook=_openpi_hook)
-                if observation.get("mode") == "close":
+                reply = answer(observation)
+                if reply is None:
                     connection.close()
                     return
-                connection.send(msgpack.packb(_policy(observation), default=_openpi_default))
+                connection.send(msgpack.packb(reply, default=_openpi_default))
             except ConnectionClosed:
                 return
             except Exception:
@@ -83,6 +87,12 @@ def _serve(ready) -> None:
     with serve(handler, "127.0.0.1", 0, compression=None, max_size=None) as server:
         ready.send(server.socket.getsockname()[1])
         server.serve_forever()
+
+
+def _serve(ready) -> None:
+    """The test policy (``_policy``); an observation with ``mode = close`` closes the connection."""
+    serve_openpi(ready, lambda path: lambda observation: None if observation.get("mode") == "close"
+                 else _policy(observation))
 
 
 @pytest.fixture(scope="module")

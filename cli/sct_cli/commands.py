@@ -4,22 +4,18 @@ from __future__ import annotations
 
 import json
 import sys
+from typing import TYPE_CHECKING
 
 import click
 
-from sct_sdk.errors import SctError
-from sct_sdk.files import read_text
-from sct_sdk.planners import SearchResult, SolveStatus
-from sct_sdk.validators import ValidationResult
+from sct_sdk.errors import SctError, clip
 
-#: ``sct solve`` exit codes by status; errors exit 2 like every bad input.
-SOLVE_EXIT_CODES = {
-    SolveStatus.SOLVED: 0,
-    SolveStatus.UNSOLVABLE: 1,
-    SolveStatus.TIMEOUT: 3,
-    SolveStatus.MEMORY: 3,
-    SolveStatus.ERROR: 2,
-}
+if TYPE_CHECKING:  # the SDK's data model loads when a command runs, not for ``sct --help``
+    from sct_sdk.planners import SearchResult
+    from sct_sdk.validators import ValidationResult
+
+#: ``sct solve`` exit codes by status (``SolveStatus`` values); errors exit 2 like every bad input.
+SOLVE_EXIT_CODES = {"solved": 0, "unsolvable": 1, "timeout": 3, "memory-limit": 3, "error": 2}
 
 
 def _sct():
@@ -30,6 +26,8 @@ def _sct():
 
 def _read_text(path: str) -> str:
     """The text of ``path`` (``-``: standard input); bytes that are not UTF-8 become U+FFFD."""
+    from sct_sdk.files import read_text
+
     return sys.stdin.read() if path == "-" else read_text(path, errors="replace")
 
 
@@ -97,9 +95,9 @@ def solve_command(domain, problem, planner, optimal, timeout_s, memory_limit_mb,
         click.echo(f"; cost = {result.cost:g} ({len(result.plan)} steps, {result.expanded} expanded, {result.time_s:.3f} s)")
     else:
         click.echo(f"{result.status.value}: {result.message or 'no plan found'}", err=True)
-    if result.status is SolveStatus.ERROR and not as_json:
+    if result.status.value == "error" and not as_json:
         raise SctError(result.message or f"planner '{planner}' failed")
-    sys.exit(SOLVE_EXIT_CODES[result.status])
+    sys.exit(SOLVE_EXIT_CODES[result.status.value])
 
 
 def describe_validation(result: ValidationResult) -> list[str]:
@@ -107,7 +105,7 @@ def describe_validation(result: ValidationResult) -> list[str]:
     lines = []
     failure = result.first_failure
     if failure is not None:
-        lines.append(f"step {failure.index + 1} {failure.action}: {failure.reason}")
+        lines.append(f"step {failure.index + 1} {clip(str(failure.action))}: {failure.reason}")
         lines += [f"  unsatisfied: {lit}" for lit in failure.unsatisfied]
     if result.goal_reached:
         lines.append("goal reached" if result.valid else "goal reached before the invalid step")

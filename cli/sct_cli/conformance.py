@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import json
 
-import click
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
+from typing import TYPE_CHECKING
 
-from sct_sdk.corpus import read_corpus, run_corpus, summarise
+import click
+
+if TYPE_CHECKING:  # rich and the corpus runner load when the command runs, not for ``sct --help``
+    from rich.table import Table
 
 
 def _table(summary: dict) -> Table:
+    from rich.table import Table
+
     table = Table(title="corpus conformance")
     for column in ("domain", "problems", "solved", "valid plans", "reference solved"):
         table.add_column(column, justify="left" if column == "domain" else "right")
@@ -33,7 +35,11 @@ def _table(summary: dict) -> Table:
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 def conformance_command(corpus, planner, validator, timeout_s, out, as_json) -> None:
     """Solve every problem of CORPUS (manifest.json, reference.json) and validate each plan."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
     from sct_sdk import default_sct
+    from sct_sdk.corpus import read_corpus, run_corpus, summarise
 
     sct = default_sct()
     sct.planners.get(planner), sct.validators.get(validator)  # unknown names fail before any work

@@ -5,14 +5,15 @@ from __future__ import annotations
 
 from sct_sdk import hookimpl
 
-from .compact import CompactCotWriter
-from .llm import LlmCotWriter
-from .symbol_only import SymbolOnlyCotWriter
-from .symbolic import SymbolicCotWriter
-
 
 @hookimpl
 def sct_register_cot_writers(sct, register):
+    # imported when the writers are first asked for, not when the plugin loads
+    from .compact import CompactCotWriter
+    from .llm import LlmCotWriter
+    from .symbol_only import SymbolOnlyCotWriter
+    from .symbolic import SymbolicCotWriter
+
     register(SymbolicCotWriter())
     register(SymbolOnlyCotWriter())
     register(CompactCotWriter())

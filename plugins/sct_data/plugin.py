@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 
 
 @hookimpl
@@ -15,6 +16,6 @@ def sct_register_problem_samplers(sct, register):
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import data_group
-
-    cli.add_command(data_group)
+    cli.add_command(lazy_command(
+        "data", "sct_data.cli:data_group",
+        "Training data: sample problems, plan them, write chain-of-thought chat datasets."))

@@ -11,11 +11,39 @@ overall; a Table-1-style comparison, JSON, CSV and plots.  See docs/eval.md.
     result.summary["runs"][0]["overall"]["success_rate"]
 """
 
-from .methods import COT_INSTRUCTION, METHODS, Method
-from .runner import DEFAULT_MAX_TOKENS, EvalOptions, EvalResult, Run, evaluate, resolve_models
-from .scoring import FAILURE_CATEGORIES, Verdict, score_completion
-from .sources import PAPER_SUITES, EvalTask, load_tasks
-from .summary import summarize
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from sct_sdk.lazy import lazy_exports
+
+_EXPORTS = {
+    "COT_INSTRUCTION": "methods",
+    "METHODS": "methods",
+    "Method": "methods",
+    "DEFAULT_MAX_TOKENS": "runner",
+    "EvalOptions": "runner",
+    "EvalResult": "runner",
+    "Run": "runner",
+    "evaluate": "runner",
+    "resolve_models": "runner",
+    "FAILURE_CATEGORIES": "scoring",
+    "Verdict": "scoring",
+    "score_completion": "scoring",
+    "PAPER_SUITES": "sources",
+    "EvalTask": "sources",
+    "load_tasks": "sources",
+    "summarize": "summary",
+}
+
+if TYPE_CHECKING:
+    from .methods import COT_INSTRUCTION, METHODS, Method
+    from .runner import DEFAULT_MAX_TOKENS, EvalOptions, EvalResult, Run, evaluate, resolve_models
+    from .scoring import FAILURE_CATEGORIES, Verdict, score_completion
+    from .sources import PAPER_SUITES, EvalTask, load_tasks
+    from .summary import summarize
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __all__ = [
     "COT_INSTRUCTION", "DEFAULT_MAX_TOKENS", "EvalOptions", "EvalResult", "EvalTask", "FAILURE_CATEGORIES", "METHODS",

@@ -47,7 +47,8 @@ def eval_command(ctx, models, suites, methods, k, n, seed, max_tokens, max_tool_
     Writes OUT/results.jsonl (one record per model, method, suite and task), summary.json,
     summary.csv, success_by_bucket.png and success_vs_tokens.png.  Killed runs resume when
     the same command runs again.  Exit status: 0 done (whatever the models scored),
-    2 bad input (unknown model or suite, missing API key, unreachable server).
+    2 bad input (unknown model or suite, missing API key, unreachable server, a model the
+    server does not serve, --max-tokens beyond a model's context).
     """
     from rich.console import Console
 

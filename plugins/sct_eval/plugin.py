@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import eval_command
-
-    cli.add_command(eval_command)
+    cli.add_command(lazy_command(
+        "eval", "sct_eval.cli:eval_command",
+        "Evaluate models on planning suites: success rate, progress score, token cost, failures."))

@@ -2,9 +2,9 @@
 
 Records are the rows of ``results.jsonl`` (an ``sct_sdk.resultlog.ResultLog``).  Their fields:
 
-``id``, ``model`` (the model string as given), ``model_name``, ``method``, ``method_label``
-(``majority-vote@K`` for voting), ``k``, ``suite``, ``task``, ``index``, ``bucket``,
-``optimal_length``, ``seed``, ``settings`` (``max_tokens``, ``temperature``), ``prompt_sha1``;
+``id`` (``model_key|method_label|suite|task``), ``model`` (the model string as given),
+``model_name``, ``method``, ``method_label`` (``majority-vote@K`` for voting), ``k``,
+``suite``, ``task``, ``index``, ``bucket``, ``optimal_length``, ``seed``, ``settings`` (``max_tokens``, ``temperature``), ``prompt_sha1``;
 the answer: ``completion``, ``finish_reason``, ``completion_tokens`` (summed over all samples),
 ``prompt_tokens``, ``latency_s``, ``error``; the verdict: ``success``, ``category``,
 ``progress_score``, ``goal_fraction``, ``final`` (text in the last ``<FINAL>``), ``plan``
@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from typing import TYPE_CHECKING, Any
 
 from .calls import Reply
@@ -31,8 +32,18 @@ if TYPE_CHECKING:
     from sct_sdk import Sct
 
 
+#: a server's address at the end of a model string: ``openai/NAME@http://127.0.0.1:8000/v1``
+_ADDRESS = re.compile(r"@https?://[^@]*\Z")
+
+
+def model_key(spec: str) -> str:
+    """What identifies a model in a record: its string without the server's address, so that
+    the same model served on another port is the same run (another model is not)."""
+    return _ADDRESS.sub("", spec)
+
+
 def record_id(model: str, method: Method, suite: str, task_id: str) -> str:
-    return f"{model}|{method.label}|{suite}|{task_id}"
+    return f"{model_key(model)}|{method.label}|{suite}|{task_id}"
 
 
 def prompt_digest(messages: list[dict], tools: list[dict] | None = None) -> str:

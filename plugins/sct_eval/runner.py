@@ -2,10 +2,13 @@
 
 Everything that can be wrong with the input is checked before the first model call: each
 model string resolves (and passes the model's ``check()`` when it has one: API key, server,
-model name), each suite exists, and ``results.jsonl`` in the output folder holds no record of
-the same (model, method, suite, task) asked with other settings or another prompt.  Then the
-records already in ``results.jsonl`` are kept and only the missing ones are run, so a run
-that was killed resumes where it stopped (``retry_errors`` also reruns the ``model-error`` ones).
+model name among those the server lists), ``max_tokens`` fits the context of every model that
+tells its ``context_length``, each suite exists, and ``results.jsonl`` in the output folder
+holds no record of the same (model, method, suite, task) asked with other settings or another
+prompt.  Then the records already in ``results.jsonl`` are kept and only the missing ones are
+run, so a run that was killed resumes where it stopped (``retry_errors`` also reruns the
+``model-error`` ones).  A record names its model without the server's address
+(``records.model_key``): a server restarted on another port resumes the run.
 """
 
 from __future__ import annotations
@@ -117,6 +120,21 @@ def resolve_models(sct: "Sct", specs: list[str]) -> dict[str, Any]:
     return models
 
 
+def check_context(spec: str, model: Any, max_tokens: int) -> None:
+    """Refuse a ``max_tokens`` that leaves no room for a prompt in the model's context (its
+    ``context_length`` in tokens, when it has one: a local model, or one its server lists with
+    ``max_model_len`` as vLLM does); every call would fail."""
+    try:
+        context = getattr(model, "context_length", None)  # a local model is loaded to tell it
+    except SctError:
+        raise
+    except Exception as exc:
+        raise SctError(f"model '{spec}': {type(exc).__name__}: {exc}".splitlines()[0]) from None
+    if isinstance(context, int) and 0 < context <= max_tokens:
+        raise SctError(f"model '{spec}': --max-tokens {max_tokens} leaves no room for the prompt in its context of "
+                       f"{context} tokens; pass --max-tokens well below {context}")
+
+
 def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Method], out: str | Path, *,
              n: int | None = None, seed: int = 0, options: EvalOptions = EvalOptions(),
              plots: bool = True, retry_errors: bool = False,
@@ -144,6 +162,8 @@ def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Met
         raise SctError(f"--max-tokens must be at least 1, not {options.max_tokens}")
     check_suite_names(sct, suites)
     resolved = resolve_models(sct, list(dict.fromkeys(models)))
+    for spec, model in resolved.items():
+        check_context(spec, model, options.max_tokens)
     tasks = {source: load_tasks(sct, source, n, seed) for source in suites}
     names = names or {}
     runs = [Run(spec, method, names.get(spec)) for spec in resolved for method in dict.fromkeys(methods)]
@@ -157,7 +177,8 @@ def evaluate(sct: "Sct", models: list[str], suites: list[str], methods: list[Met
     ran = 0
     for run, units in plan.items():
         ran += _run(sct, resolved[run.model], run, units, log, options)
-    records = [log.records[unit.id] for units in plan.values() for unit in units]
+    # resumed records keep the model string they were made with (another port): summarised under this one
+    records = [{**log.records[unit.id], "model": run.model} for run, units in plan.items() for unit in units]
     suite_order = list(dict.fromkeys(t.suite for source in suites for t in tasks[source]))
     summary = summarize(records, [(r.label, r.model, r.method.label) for r in runs], suite_order)
     summary["prompt_styles"] = {spec: prompt_style_record(model) for spec, model in resolved.items()}

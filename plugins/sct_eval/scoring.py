@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from sct_sdk.errors import SctError
+from sct_sdk.errors import SctError, clip
 from sct_sdk.listformat import extract_final, format_plan
 from sct_sdk.model import Plan, Task
 
@@ -86,7 +86,7 @@ def judge_plan(sct: "Sct", task: Task, final: str, plan: Plan) -> Verdict:
     if result.success:
         category, detail = None, None
     elif failure is not None:
-        category, detail = INVALID_STEP, f"step {failure.index + 1} {failure.action}: {failure.reason}"
+        category, detail = INVALID_STEP, f"step {failure.index + 1} {clip(str(failure.action))}: {failure.reason}"
     else:
         category, detail = GOAL_NOT_REACHED, "goal literals not reached: " + " ".join(result.missing_goals)
     return Verdict(

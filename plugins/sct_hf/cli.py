@@ -15,8 +15,10 @@ import click
               help="torch dtype, e.g. bfloat16 (auto: the checkpoint's).")
 @click.option("--max-batch", type=click.IntRange(min=1), default=16, show_default=True,
               help="Most requests generated together.")
+@click.option("--max-body-mb", type=click.FloatRange(min=0, min_open=True), default=4, show_default=True,
+              help="Largest request body accepted, in MiB (a larger one gets 413).")
 def serve_command(model_dir: str, port: int, host: str, name: str | None, device: str | None, dtype: str,
-                  max_batch: int) -> None:
+                  max_batch: int, max_body_mb: float) -> None:
     """Serve MODEL_DIR at http://HOST:PORT/v1 (chat completions, models).
 
     Use it from litellm as model "openai/NAME" with api_base "http://HOST:PORT/v1".
@@ -31,4 +33,4 @@ def serve_command(model_dir: str, port: int, host: str, name: str | None, device
         hint = f"litellm: model='openai/{model.name}', api_base='{url}'"
         click.echo(f"serving '{model.name}' at {url} ({hint})", err=True)
 
-    serve(model, host=host, port=port, max_batch=max_batch, on_ready=ready)
+    serve(model, host=host, port=port, max_batch=max_batch, max_body_bytes=int(max_body_mb * 2**20), on_ready=ready)

@@ -42,3 +42,14 @@ def chat_completion(model: str, choices: list[dict], prompt_tokens: int, complet
             },
         }
     )
+
+
+def completion_chunk(completion_id: str, created: int, model: str, choices: list[dict],
+                     usage: dict[str, int] | None = None, with_usage: bool = False) -> dict[str, Any]:
+    """A ``chat.completion.chunk`` of a streamed reply; ``with_usage``: it carries a ``usage``
+    field (``None`` but in the last chunk), as OpenAI's do when usage is asked for."""
+    chunk: dict[str, Any] = {"id": completion_id, "object": "chat.completion.chunk", "created": created,
+                             "model": model, "choices": choices}
+    if with_usage:
+        chunk["usage"] = usage
+    return chunk

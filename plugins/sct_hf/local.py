@@ -10,15 +10,20 @@ from __future__ import annotations
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sct_sdk.errors import SctError
 from sct_sdk.prompts import recorded_prompt_style
 
 from .completion import OpenAIObject, chat_completion
 from .messages import ChatRequestError, template_messages
+from .stopping import TOOL_CALL_OPEN, Listener, Row, RowStops
 from .toolcalls import parse_tool_calls
+
+if TYPE_CHECKING:
+    from .schema import ChatOptions
 
 #: reply length when a request names none (less if the context is shorter)
 DEFAULT_MAX_TOKENS = 256
@@ -67,6 +72,9 @@ class HFModel:
                 raise SctError(f"{self.path}: the tokenizer has no chat template")
             if tokenizer.pad_token is None:  # many checkpoints have none; batches need one
                 tokenizer.pad_token = tokenizer.eos_token
+            #: the most characters one token stands for: a prompt longer than this many times the
+            #: context is too long for it, whatever its tokens
+            self._longest_token = max(1, max(map(len, tokenizer.get_vocab()), default=1))
             dtype = self._dtype if self._dtype == "auto" else getattr(torch, self._dtype)
             with _no_loading_bar():  # sct reports its own progress; the caller's setting is restored
                 model = AutoModelForCausalLM.from_pretrained(self.path, dtype=dtype).to(device).eval()
@@ -92,15 +100,23 @@ class HFModel:
             self._load()
         return self
 
+    def _parts(self) -> tuple[Any, Any]:
+        """The tokenizer and model, loaded (under the lock) on first use."""
+        if self._loaded is None:
+            with self._lock:
+                self._load()
+        assert self._loaded is not None
+        return self._loaded
+
     @property
     def context_length(self) -> int:
-        return int(getattr(self._load()[1].config, "max_position_embeddings", 0) or 0)
+        return int(getattr(self._parts()[1].config, "max_position_embeddings", 0) or 0)
 
     def prompt(self, messages: list[dict[str, Any]], tools: list[dict[str, Any]] | None = None) -> str:
         """The text the model sees for ``messages``: its chat template with the generation prompt."""
         from jinja2 import TemplateError
 
-        tokenizer, _ = self._load()
+        tokenizer, _ = self._parts()
         try:
             return tokenizer.apply_chat_template(
                 template_messages(messages), tools=tools or None, tokenize=False, add_generation_prompt=True
@@ -111,9 +127,11 @@ class HFModel:
     def chat(self, messages: list[dict[str, Any]], **options: Any) -> OpenAIObject:
         """Generate ``n`` replies to ``messages``.
 
-        Options (OpenAI names): ``max_tokens`` / ``max_completion_tokens``, ``temperature``
-        (0: greedy; unset: the model's generation config), ``top_p``, ``n``, ``stop``, ``seed``,
-        ``tools``, ``tool_choice`` (``"none"`` hides the tools).  Others are ignored.
+        Options (OpenAI names, checked by ``schema.ChatOptions``): ``max_tokens`` /
+        ``max_completion_tokens``, ``temperature`` (0: greedy; unset: the model's generation
+        config), ``top_p``, ``n``, ``stop``, ``seed``, ``tools``, ``tool_choice`` (``"none"``
+        hides the tools, ``"required"`` or a named function starts the reply with a tool
+        call), ``logprobs`` / ``top_logprobs``.  Others are ignored.
         """
         return self.chat_batch([messages], **options)[0]
 
@@ -122,52 +140,112 @@ class HFModel:
         batch (what the server does with requests that arrive together)."""
         if not conversations:
             raise ChatRequestError("no conversations given")
-        tools = options.get("tools") if options.get("tool_choice") != "none" else None
+        return self.generate_batch([self.encode(messages, **options) for messages in conversations], **options)
+
+    def encode(self, messages: list[dict[str, Any]], **options: Any) -> Prompt:
+        """``messages`` as the token ids the model reads, checked against its context.  Needs no
+        lock: the server encodes requests while the model generates others.  A prompt far longer
+        than the context is refused by its length in characters, before it is tokenised."""
         request = _GenerationRequest.from_options(options)
+        tokenizer, _ = self._parts()
+        text = self.prompt(messages, request.tools)
+        prefix = self._tool_call_opening(request.tool_choice, request.tools) if request.forces_tool_call else ""
+        limit = self.context_length
+        if limit and len(text) >= limit * self._longest_token:
+            raise ChatRequestError(
+                f"the prompt has {len(text)} characters, so at least {len(text) // self._longest_token} tokens: "
+                f"more than the model's context of {limit} tokens", param="messages", code="context_length_exceeded")
+        ids = tokenizer(text + prefix, add_special_tokens=False)["input_ids"]
+        forced = len(tokenizer(prefix, add_special_tokens=False)["input_ids"]) if prefix else 0
+        length = len(ids) - forced
+        if request.max_tokens is not None and forced >= request.max_tokens:
+            raise ChatRequestError(f"max_tokens: {request.max_tokens} leaves no room after the tool call's opening "
+                                   f"that tool_choice forces ({forced} tokens)", param="max_tokens")
+        if limit and request.max_tokens is not None and len(ids) + request.max_tokens > limit + forced:
+            raise ChatRequestError(f"the prompt has {length} tokens and max_tokens is {request.max_tokens}: "
+                                   f"more than the model's context of {limit} tokens", param="max_tokens",
+                                   code="context_length_exceeded")
+        if limit and len(ids) >= limit:
+            raise ChatRequestError(f"the prompt has {length} tokens: more than the model's context of {limit} tokens "
+                                   f"less one for the reply", param="messages",
+                                   code="context_length_exceeded")
+        budget = request.max_tokens - forced if request.max_tokens is not None else DEFAULT_MAX_TOKENS
+        if limit:
+            budget = min(budget, limit - len(ids))
+        return Prompt(ids, max(budget, 1), prefix, forced)
+
+    def generate_batch(self, prompts: list[Prompt], listeners: list[Listener] | None = None,
+                       **options: Any) -> list[OpenAIObject]:
+        """Replies to encoded ``prompts`` (``encode``) that share ``options``, as one batch;
+        ``listeners`` (one per prompt) stream their text and cancel their rows."""
+        request = _GenerationRequest.from_options(options)
+        tokenizer, model = self._parts()
+        listeners = listeners or [Listener() for _ in prompts]
         with self._lock:
-            tokenizer, model = self._load()
-            texts = [self.prompt(messages, tools) for messages in conversations]
-            outputs, prompt_tokens = self._generate(tokenizer, model, texts, request)
-        replies = []
-        for row, prompt_length in enumerate(prompt_tokens):
+            rows, logits = self._generate(tokenizer, model, prompts, request, listeners)
+        replies, per_prompt = [], len(rows) // len(prompts)
+        for number, prompt in enumerate(prompts):
             choices, completion_tokens = [], 0
-            for index, ids in enumerate(outputs[row * request.n:(row + 1) * request.n]):
-                choice, used = _choice(tokenizer, index, ids, request.stop, parse_tools=bool(tools))
-                choices.append(choice)
-                completion_tokens += used
-            replies.append(chat_completion(self.name, choices, prompt_length, completion_tokens))
+            for row_number in range(number * per_prompt, (number + 1) * per_prompt):
+                row = rows[row_number]
+                logprobs = _logprobs(tokenizer, logits, row_number, row.ids, request.top_logprobs) if logits else None
+                for index in row.choices:
+                    choice, used = _choice(tokenizer, index, row.ids, request.stop, parse_tools=bool(request.tools),
+                                           prefix=prompt.prefix, logprobs=logprobs)
+                    choices.append(choice)
+                    completion_tokens += used + prompt.forced
+            replies.append(chat_completion(self.name, choices, len(prompt.ids) - prompt.forced, completion_tokens))
         return replies
 
-    def _generate(self, tokenizer: Any, model: Any, texts: list[str],
-                  request: "_GenerationRequest") -> tuple[list[list[int]], list[int]]:
-        """Generated ids of every row (``n`` rows per text) and the prompt length of every text."""
+    def _generate(self, tokenizer: Any, model: Any, prompts: list[Prompt], request: "_GenerationRequest",
+                  listeners: list[Listener]) -> tuple[list[Row], tuple | None]:
+        """The rows generated for ``prompts`` (one per prompt, or ``n`` when sampling), each
+        ended by ``RowStops``; with logprobs asked for, the raw logits of every step."""
         import torch
 
-        inputs = tokenizer(texts, return_tensors="pt", add_special_tokens=False, padding=True,
-                           padding_side="left").to(model.device)
-        prompt_tokens = [int(n) for n in inputs["attention_mask"].sum(dim=1)]
-        longest, limit = max(prompt_tokens), self.context_length
-        max_new_tokens = request.max_tokens
-        if max_new_tokens is None:  # unset: the default, as far as the context allows
-            max_new_tokens = min(DEFAULT_MAX_TOKENS, limit - longest) if limit else DEFAULT_MAX_TOKENS
-        if limit and (max_new_tokens < 1 or longest + max_new_tokens > limit):
-            raise ChatRequestError(
-                f"the prompt has {longest} tokens and max_tokens is {max_new_tokens}: "
-                f"more than the model's context of {limit} tokens"
-            )
+        width = max(len(p.ids) for p in prompts)
+        pad = tokenizer.pad_token_id
+        ids = torch.tensor([[pad] * (width - len(p.ids)) + p.ids for p in prompts], device=model.device)
+        mask = torch.tensor([[0] * (width - len(p.ids)) + [1] * len(p.ids) for p in prompts], device=model.device)
         if request.seed is not None:
             torch.manual_seed(request.seed)
-        kwargs = request.generate_kwargs(max_new_tokens, model.generation_config)
+        kwargs = request.generate_kwargs(max(p.budget for p in prompts), model.generation_config)
+        sampled = kwargs["num_return_sequences"]
+        hold = (TOOL_CALL_OPEN,) if request.tools else ()
+        rows = [Row(prompt.budget, request.stop, listener, range(k, k + 1) if sampled > 1 else range(request.n),
+                    prompt.prefix, hold)
+                for prompt, listener in zip(prompts, listeners) for k in range(sampled)]
         with torch.no_grad():
             output = model.generate(
-                **inputs,
+                input_ids=ids,
+                attention_mask=mask,
                 **kwargs,
-                pad_token_id=tokenizer.pad_token_id,
+                stopping_criteria=[RowStops(rows, tokenizer.eos_token_id, tokenizer)],
+                pad_token_id=pad,
                 eos_token_id=tokenizer.eos_token_id,
+                return_dict_in_generate=True,
+                output_logits=request.logprobs,
             )
-        width = inputs["input_ids"].shape[1]
-        copies = request.n // kwargs["num_return_sequences"]  # greedy: n identical replies
-        return [row[width:].tolist() for row in output for _ in range(copies)], prompt_tokens
+        return rows, output.logits if request.logprobs else None
+
+    def _tool_call_opening(self, choice: Any, tools: list[dict[str, Any]]) -> str:
+        """How the chat template begins a tool call: up to the function's name, or for a named
+        ``choice`` through the name up to its arguments; the reply is made to start with it."""
+        probe = "sct_tool_name_probe"
+        call = {"id": "call_probe", "type": "function", "function": {"name": probe, "arguments": {}}}
+        probe_messages = [{"role": "user", "content": "x"}, {"role": "assistant", "content": "", "tool_calls": [call]}]
+        text = self._parts()[0].apply_chat_template(template_messages(probe_messages), tools=tools, tokenize=False)
+        at = text.find(probe)
+        start = text.rfind(TOOL_CALL_OPEN, 0, max(at, 0))
+        if start < 0 or at < 0:
+            raise ChatRequestError(f"tool_choice: the model's chat template writes no {TOOL_CALL_OPEN} blocks, so "
+                                   f"this server cannot make it call a tool; send tool_choice='auto'",
+                                   param="tool_choice")
+        if not isinstance(choice, dict):
+            return text[start:at]
+        after = at + len(probe)
+        arguments = text.find("{}", after)
+        return text[start:at] + choice["function"]["name"] + (text[after:arguments] if arguments >= 0 else "")
 
 
 @contextmanager
@@ -184,32 +262,39 @@ def _no_loading_bar() -> Iterator[None]:
             logging.enable_progress_bar()
 
 
-class _GenerationRequest:
-    """The generation options of one chat request, checked."""
+@dataclass(frozen=True)
+class Prompt:
+    """One conversation encoded for generation: its token ids, the most tokens its reply may
+    take, and the ``prefix`` text forced into the prompt as the reply's start (``forced``
+    tokens, counted in the reply: a required tool call's opening)."""
 
-    def __init__(self, max_tokens: int | None, n: int, temperature: float | None, top_p: float | None,
-                 stop: list[str], seed: int | None):
-        self.max_tokens, self.n, self.temperature, self.top_p = max_tokens, n, temperature, top_p
-        self.stop, self.seed = stop, seed
+    ids: list[int]
+    budget: int
+    prefix: str = ""
+    forced: int = 0
+
+
+class _GenerationRequest:
+    """The generation options of one chat request, checked (``schema.check_options``)."""
+
+    def __init__(self, options: "ChatOptions"):
+        self.max_tokens = options.max_completion_tokens or options.max_tokens
+        self.n = options.n or 1
+        self.temperature, self.top_p, self.seed = options.temperature, options.top_p, options.seed
+        self.stop = [options.stop] if isinstance(options.stop, str) else list(options.stop or [])
+        self.tool_choice = options.tool_choice
+        self.tools = options.tools if options.tool_choice != "none" else None
+        self.forces_tool_call = bool(self.tools) and options.tool_choice not in (None, "auto")
+        self.logprobs = bool(options.logprobs)
+        self.top_logprobs = options.top_logprobs or 0
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> "_GenerationRequest":
-        max_tokens = _first_set(options, "max_completion_tokens", "max_tokens")
-        n = _first_set(options, "n", default=1)
-        temperature, top_p = options.get("temperature"), options.get("top_p")
-        stop = options.get("stop") or []
-        stop = [stop] if isinstance(stop, str) else list(stop)
-        if max_tokens is not None and (not isinstance(max_tokens, int) or max_tokens < 1):
-            raise ChatRequestError(f"max_tokens must be a positive integer, got {max_tokens!r}")
-        if not isinstance(n, int) or n < 1:
-            raise ChatRequestError(f"n must be a positive integer, got {n!r}")
-        if temperature is not None and not (isinstance(temperature, (int, float)) and temperature >= 0):
-            raise ChatRequestError(f"temperature must be a number >= 0, got {temperature!r}")
-        if top_p is not None and not (isinstance(top_p, (int, float)) and 0 < top_p <= 1):
-            raise ChatRequestError(f"top_p must be in (0, 1], got {top_p!r}")
         if options.get("stream"):
-            raise ChatRequestError("streaming is not supported: send stream=false")
-        return cls(max_tokens, n, temperature, top_p, stop, options.get("seed"))
+            raise ChatRequestError("HFModel does not stream: send stream=false (sct serve streams)", param="stream")
+        from .schema import check_options
+
+        return cls(check_options(options))
 
     def generate_kwargs(self, max_new_tokens: int, defaults: Any) -> dict[str, Any]:
         """Keyword arguments of ``generate``; ``defaults`` is the model's generation config.
@@ -228,18 +313,15 @@ class _GenerationRequest:
         return kwargs
 
 
-def _first_set(options: dict[str, Any], *names: str, default: Any = None) -> Any:
-    """The value of the first of ``names`` present and not ``None`` in ``options``."""
-    return next((options[name] for name in names if options.get(name) is not None), default)
-
-
-def _choice(tokenizer: Any, index: int, ids: list[int], stop: list[str], parse_tools: bool) -> tuple[dict, int]:
-    """One OpenAI choice from generated token ids, and how many tokens it used."""
+def _choice(tokenizer: Any, index: int, ids: list[int], stop: list[str], parse_tools: bool, prefix: str = "",
+            logprobs: list[dict[str, Any]] | None = None) -> tuple[dict, int]:
+    """One OpenAI choice from generated token ids (after the forced ``prefix`` text), and how
+    many tokens it used: through the end of text or the token that completed a stop string."""
     eos = tokenizer.eos_token_id
     ended = eos in ids
     if ended:
         ids = ids[: ids.index(eos) + 1]
-    text = tokenizer.decode(ids, skip_special_tokens=True)
+    text = prefix + tokenizer.decode(ids, skip_special_tokens=True)
     cut = min((i for i in (text.find(s) for s in stop) if i >= 0), default=-1)
     if cut >= 0:
         text, ended = text[:cut], True
@@ -250,4 +332,26 @@ def _choice(tokenizer: Any, index: int, ids: list[int], stop: list[str], parse_t
         if calls:
             message = {"role": "assistant", "content": content or None, "tool_calls": calls}
             finish = "tool_calls"
-    return {"index": index, "message": message, "finish_reason": finish}, len(ids)
+    choice = {"index": index, "message": message, "finish_reason": finish}
+    if logprobs is not None:
+        choice["logprobs"] = {"content": logprobs[: len(ids)], "refusal": None}
+    return choice, len(ids)
+
+
+def _logprobs(tokenizer: Any, logits: tuple, row: int, ids: list[int], top: int) -> list[dict[str, Any]]:
+    """OpenAI's ``logprobs.content`` for the generated ``ids`` of ``row``: each token's
+    log-probability under the model (its raw logits) and the ``top`` likeliest at that step."""
+    import torch
+
+    def entry(token_id: int, logprob: float) -> dict[str, Any]:
+        token = tokenizer.decode([token_id])
+        return {"token": token, "logprob": logprob, "bytes": list(token.encode())}
+
+    out = []
+    for step, token_id in enumerate(ids):
+        scores = torch.log_softmax(logits[step][row].float(), dim=-1)
+        best = torch.topk(scores, top) if top else None
+        item = entry(token_id, float(scores[token_id]))
+        item["top_logprobs"] = [entry(int(i), float(v)) for v, i in zip(best.values, best.indices)] if best else []
+        out.append(item)
+    return out

@@ -11,7 +11,12 @@ ROLES = ("system", "developer", "user", "assistant", "tool")
 
 
 class ChatRequestError(SctError):
-    """A chat request a local model cannot serve (bad message or option, prompt too long)."""
+    """A chat request a local model cannot serve (bad message or option, prompt too long);
+    ``param`` names the request field at fault and ``code`` is OpenAI's error code, when known."""
+
+    def __init__(self, message: str, *, param: str | None = None, code: str | None = None):
+        super().__init__(message)
+        self.param, self.code = param, code
 
 
 def template_messages(messages: list[Any]) -> list[dict[str, Any]]:
@@ -24,7 +29,8 @@ def template_messages(messages: list[Any]) -> list[dict[str, Any]]:
 
 def _template_message(index: int, message: Any) -> dict[str, Any]:
     if not isinstance(message, dict) or message.get("role") not in ROLES:
-        raise ChatRequestError(f"messages[{index}] needs a 'role', one of {', '.join(ROLES)}")
+        raise ChatRequestError(f"messages[{index}] needs a 'role', one of {', '.join(ROLES)}",
+                               param=f"messages[{index}]")
     converted = dict(message)
     content = message.get("content")
     if isinstance(content, list):
@@ -33,13 +39,21 @@ def _template_message(index: int, message: Any) -> dict[str, Any]:
         converted["content"] = "".join(part["text"] for part in content)
     elif content is not None and not isinstance(content, str):
         raise ChatRequestError(f"messages[{index}]: 'content' must be a string, a list of text parts, or null")
-    if message.get("tool_calls"):
-        converted["tool_calls"] = [_template_call(call) for call in message["tool_calls"]]
+    calls = message.get("tool_calls")
+    if calls:
+        if not isinstance(calls, list):
+            raise ChatRequestError(f"messages[{index}].tool_calls must be a list",
+                                   param=f"messages[{index}].tool_calls")
+        converted["tool_calls"] = [_template_call(f"messages[{index}].tool_calls[{i}]", call)
+                                   for i, call in enumerate(calls)]
     return converted
 
 
-def _template_call(call: dict[str, Any]) -> dict[str, Any]:
-    function = dict(call.get("function", {}))
+def _template_call(where: str, call: Any) -> dict[str, Any]:
+    function = call.get("function") if isinstance(call, dict) else None
+    if not (isinstance(function, dict) and isinstance(function.get("name"), str) and function["name"]):
+        raise ChatRequestError(f"{where} needs a 'function' with a 'name'", param=where)
+    function = dict(function)
     arguments = function.get("arguments")
     if isinstance(arguments, str):
         try:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 from sct_sdk.errors import SctError
 
 PREFIX = "hf:"
@@ -27,6 +28,5 @@ def sct_resolve_model(spec):
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import serve_command
-
-    cli.add_command(serve_command)
+    cli.add_command(lazy_command(
+        "serve", "sct_hf.cli:serve_command", "Serve MODEL_DIR at http://HOST:PORT/v1 (chat completions, models)."))

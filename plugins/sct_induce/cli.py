@@ -11,6 +11,7 @@ from pathlib import Path
 
 import click
 
+from sct_sdk.configs import name_values
 from sct_sdk.errors import SctError
 from sct_sdk.files import read_text
 
@@ -60,7 +61,7 @@ def induce_command(text_file, demos_file, model_spec, out_dir, max_repairs, plan
     options = InductionOptions(
         max_repairs=max_repairs, prune=not no_prune, max_states=max_states, chat=chat,
         check=CheckOptions(planner=planner, timeout_s=timeout_s, sampler=sampler, samples=samples, seed=seed,
-                           sampler_options=_options(sample_options)))
+                           sampler_options=name_values(sample_options, "--sample-option")))
     sct.planners.get(planner)  # an unknown planner is bad input, before any model call
     if sampler:
         sct.problem_samplers.get(sampler)
@@ -72,19 +73,6 @@ def induce_command(text_file, demos_file, model_spec, out_dir, max_repairs, plan
         click.echo(result.domain_text)
     _summary(result)
     raise SystemExit(0 if result.success else 1)
-
-
-def _options(pairs: tuple[str, ...]) -> dict:
-    out = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key:
-            raise SctError(f"--sample-option '{pair}': expected KEY=VALUE")
-        try:
-            out[key] = json.loads(value)
-        except json.JSONDecodeError:
-            out[key] = value
-    return out
 
 
 def _write_outputs(result: InductionResult, out_dir: str | None) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 
 
 @hookimpl
@@ -14,6 +15,5 @@ def sct_register_domain_sources(sct, register):
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import domain_group
-
-    cli.add_command(domain_group)
+    cli.add_command(lazy_command(
+        "domain", "sct_induce.cli:domain_group", "Planning domains: induce one with a language model."))

@@ -17,7 +17,8 @@ def models_group() -> None:
 def check_command(spec: str) -> None:
     """Check SPEC (provider, credentials, server) without sending a request; exit 2 if it cannot work.
 
-    SPEC is a litellm model string, optionally with a server: openai/NAME@http://127.0.0.1:8000/v1.
+    SPEC is a litellm model string, optionally with a server: openai/NAME@http://127.0.0.1:8000/v1
+    (the server must list NAME in GET /v1/models when it answers it).
     """
     from sct_sdk import default_sct
 

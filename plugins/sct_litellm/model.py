@@ -64,6 +64,8 @@ class LiteLLMModel:
         self.usage = UsageLog(usage_log)
         #: the prompt style the serving sct server lists for the model (set by ``check``), else ``None``
         self.prompt_style: str | None = None
+        #: prompt and reply tokens the server lists for the model (set by ``check``), else ``None``
+        self.context_length: int | None = None
 
     def __repr__(self) -> str:
         return f"LiteLLMModel({self.spec!r}, api_base={self.api_base!r})"
@@ -71,7 +73,7 @@ class LiteLLMModel:
     def check(self, probe_timeout: float = 5.0) -> dict[str, Any]:
         """Validate the model string, credentials and server before work starts (``ModelConfigError``)."""
         found = check_model(self.spec, api_key=self.api_key, api_base=self.api_base, timeout=probe_timeout)
-        self.prompt_style = found["prompt_style"]
+        self.prompt_style, self.context_length = found["prompt_style"], found["context_length"]
         return found
 
     # --- one call --------------------------------------------------------------------------

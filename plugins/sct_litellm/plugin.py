@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 
 
 @hookimpl(trylast=True)
@@ -30,6 +31,6 @@ def sct_resolve_model(spec):
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import models_group
-
-    cli.add_command(models_group)
+    cli.add_command(lazy_command(
+        "models", "sct_litellm.cli:models_group",
+        "Language models: any litellm model string, or a local model directory."))

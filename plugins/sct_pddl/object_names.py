@@ -8,10 +8,9 @@ hand, a term resolves like this (names are compared lower-case):
    without digits followed by ``N`` with no leading zeros, e.g. ``3`` for ``b3`` or
    ``block3`` (not ``b03``, not ``b13``).  Only objects whose type fits the parameter of the
    action or predicate at that position count, when that parameter is known;
-3. exactly one candidate: that object.  None: ``PlanFormatError`` "unknown object".  Several:
-   ``PlanFormatError`` "ambiguous", naming the candidates.
-
-Any other term that is not an object is kept as written (a validator then reports it).
+3. exactly one candidate: that object.  Several: ``PlanFormatError`` "ambiguous", naming the
+   candidates.  None: the integer is kept as written, like any other term that is not an
+   object, and a validator reports the unknown object (the same verdict as for a wrong name).
 Without a task, terms are kept as written (lower-cased).
 """
 
@@ -26,7 +25,8 @@ _NUMBERED = re.compile(r"^([^\d]*?)(0|[1-9]\d*)$")
 
 
 class ObjectResolver:
-    """Resolves the terms of one task; builds its number index once."""
+    """Resolves the terms of one task; builds its number index once and resolves each distinct
+    (term, type) once (a plan repeats its objects)."""
 
     def __init__(self, task: Task | None):
         self.task = task
@@ -36,18 +36,34 @@ class ObjectResolver:
             m = _NUMBERED.match(name)
             if m and m.group(1) and not m.group(1)[-1:].isdigit():
                 self._by_number.setdefault(m.group(2), []).append(name)
+        self._resolved: dict[tuple[str, TypeRef | None], str] = {}
+        self._types: dict[tuple[str, bool], tuple[TypeRef, ...] | None] = {}
 
     def parameter_types(self, symbol: str, actions: bool) -> tuple[TypeRef, ...] | None:
         """The parameter types of an action (``actions``) or predicate, if the task has it."""
         if self.task is None:
             return None
-        table = self.task.domain.actions if actions else self.task.domain.predicates
-        decl = table.get(symbol)
-        return tuple(p.type for p in decl.parameters) if decl is not None else None
+        key = (symbol, actions)
+        if key not in self._types:
+            table = self.task.domain.actions if actions else self.task.domain.predicates
+            decl = table.get(symbol)
+            self._types[key] = tuple(p.type for p in decl.parameters) if decl is not None else None
+        return self._types[key]
 
-    def resolve(self, term: str, expected: TypeRef | None, where: str) -> str:
-        """The object ``term`` names (see the module docstring); ``where`` goes into errors."""
-        term = term.lower()
+    def resolve_args(self, terms: list[str], types: tuple[TypeRef, ...] | None) -> tuple[str, ...]:
+        """The objects ``terms`` name (see the module docstring), the i-th narrowed by ``types[i]``
+        when ``types`` fits them (a wrong arity is for the validator to report)."""
+        if types is None or len(types) != len(terms):
+            types = (None,) * len(terms)
+        resolved, out = self._resolved, []
+        for term, expected in zip(terms, types):
+            found = resolved.get((term, expected))
+            if found is None:
+                found = resolved[term, expected] = self._resolve(term.lower(), expected)
+            out.append(found)
+        return tuple(out)
+
+    def _resolve(self, term: str, expected: TypeRef | None) -> str:
         if self.task is None or term in self.objects or not term.isdigit():
             return term
         candidates = self._by_number.get(term.lstrip("0") or "0", []) if term == (term.lstrip("0") or "0") else []
@@ -57,6 +73,5 @@ class ObjectResolver:
         if len(candidates) == 1:
             return candidates[0]
         if not candidates:
-            raise PlanFormatError(f"{where}: unknown object '{term}' (no object is named '{term}' "
-                                  f"or a name followed by the number {term})")
-        raise PlanFormatError(f"{where}: ambiguous object '{term}': it could be any of {', '.join(sorted(candidates))}")
+            return term
+        raise PlanFormatError(f"ambiguous object '{term}': it could be any of {', '.join(sorted(candidates))}")

@@ -9,26 +9,34 @@ from __future__ import annotations
 
 from sct_sdk import hookimpl
 
-from . import api
+# The readers and writers import on the first call: loading the plugin stays cheap.
 
 
 @hookimpl(trylast=True)
 def sct_parse_domain(text: str, filename: str):
+    from . import api
+
     return api.parse_domain(text, filename)
 
 
 @hookimpl(trylast=True)
 def sct_parse_problem(text: str, filename: str, domain):
+    from . import api
+
     return api.parse_problem(text, domain, filename)
 
 
 @hookimpl(trylast=True)
 def sct_write_domain(domain):
+    from . import api
+
     return api.write_domain(domain)
 
 
 @hookimpl(trylast=True)
 def sct_write_problem(problem, domain):
+    from . import api
+
     return api.write_problem(problem, domain)
 
 

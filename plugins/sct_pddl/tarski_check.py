@@ -1,17 +1,35 @@
 """Check that tarski (strict about requirements) reads what sct parsed, as sct writes it.
 
-Every parsed domain and problem goes through here, so whatever sct accepts is also a task
-that tarski-based tools (grounding, Fast Downward's translator) read.  tarski's language
-objects cannot be copied, so a problem check needs a fresh parse of the domain (~5 ms for a
-small one): the parse made by the domain check is kept for the first problem of that domain.
+Every parsed domain goes through here, so whatever sct accepts is also a task that
+tarski-based tools (grounding, Fast Downward's translator) read.  tarski's language objects
+cannot be copied, so a problem check needs a fresh parse of the domain (~5 ms for a small
+one): the parse made by the domain check is kept for the first problem of that domain.
 tarski has no ``either`` types and wants distinct names for types, objects and predicates:
 the check widens the one and renames the others (see ``_spelling``).
+
+What is checked where (``SCT_TARSKI_CHECK``; ``check_with_tarski=False`` turns every check off):
+
+- ``domain`` (the default): a domain once per text tarski reads (its SHA-256, with the tarski
+  version), then remembered in this process and on disk (``$SCT_CACHE_DIR/tarski``, default
+  ``~/.cache/sct/tarski``; ``SCT_CACHE_DIR=`` empty keeps it in memory only): importing tarski
+  and its ANTLR parser (~0.3 s) is paid once per domain, not once per process or per problem.
+  A problem is checked by tarski when it comes with a fresh domain check (the first problem of
+  that domain in the process that checked it); every other problem is checked by sct's own
+  reader (declared objects, types, arities, requirements), which reads no problem tarski would
+  refuse (``tests/test_tarski_cache.py`` fuzzes that).  Only acceptances are remembered: a
+  refused domain is parsed again, and refused again, each time.
+- ``all``: every domain and every problem, each time, no cache (the behaviour before issue 13).
+- ``off``: no tarski check (sct's reader alone).
 """
 
 from __future__ import annotations
 
+import hashlib
 import logging
+import os
+import sys
 import weakref
+from pathlib import Path
 
 from sct_sdk.errors import PDDLError
 from sct_sdk.model import ROOT_TYPE, Domain, Problem, TypeRef
@@ -21,6 +39,86 @@ from .writer import Spelling, write_domain, write_problem
 
 #: (id of a Domain, renamed types) -> a tarski reader that has parsed it and nothing else.
 _unused_readers: dict[tuple[int, tuple[str, ...]], object] = {}
+
+#: keys (``_key``) of the domain texts tarski accepted, in this process
+_accepted: set[str] = set()
+
+#: bumped when what is checked, or how the text tarski reads is written, changes
+CHECK_VERSION = "1"
+
+MODES = ("domain", "all", "off")
+
+
+def mode() -> str:
+    """``SCT_TARSKI_CHECK``: ``domain`` (default), ``all`` or ``off``."""
+    value = os.environ.get("SCT_TARSKI_CHECK", "").strip().lower() or "domain"
+    if value not in MODES:
+        raise PDDLError(f"SCT_TARSKI_CHECK={value!r}: expected one of {', '.join(MODES)}", "<environment>", 1, 1)
+    return value
+
+
+def cache_dir() -> Path | None:
+    """Where accepted domains are remembered across processes (``None``: in memory only)."""
+    root = os.environ.get("SCT_CACHE_DIR")
+    if root is None:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        root = os.path.join(base, "sct")
+    return Path(root) / "tarski" if root.strip() else None
+
+
+_version: list[str] = []
+
+
+def _tarski_version() -> str:
+    """tarski's installed version, from its ``dist-info`` folder name (no import)."""
+    if not _version:
+        found = "unknown"
+        for folder in sys.path:
+            try:
+                names = os.listdir(folder or ".")
+            except OSError:
+                continue
+            match = next((n for n in names if n.startswith("tarski-") and n.endswith(".dist-info")), None)
+            if match:
+                found = match[len("tarski-"):-len(".dist-info")]
+                break
+        _version.append(found)
+    return _version[0]
+
+
+def _key(text: str) -> str:
+    digest = hashlib.sha256(f"{CHECK_VERSION}\0{_tarski_version()}\0{text}".encode()).hexdigest()
+    return digest
+
+
+def _known(key: str) -> bool:
+    if key in _accepted:
+        return True
+    folder = cache_dir()
+    if folder is not None and (folder / key).is_file():
+        _accepted.add(key)
+        return True
+    return False
+
+
+def _remember(key: str) -> None:
+    _accepted.add(key)
+    folder = cache_dir()
+    if folder is None:
+        return
+    try:  # a cache that cannot be written only costs the next process a check
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = folder / f".{key}.{os.getpid()}"
+        tmp.write_text(f"accepted by tarski {_tarski_version()}\n")
+        os.replace(tmp, folder / key)
+    except OSError:
+        pass
+
+
+def clear_memory() -> None:
+    """Forget this process's accepted domains and kept readers (tests, benchmarks)."""
+    _accepted.clear()
+    _unused_readers.clear()
 
 
 def _reader():
@@ -61,16 +159,24 @@ def _spelling(domain: Domain, objects) -> tuple[Spelling, tuple]:
     return Spelling(type_text, renamed), (tuple(types.items()), tuple(renamed.items()))
 
 
-def _parse_domain(domain: Domain, objects, filename: str, line: int, col: int, keep: bool):
+def _parse_domain(domain: Domain, objects, filename: str, line: int, col: int, keep: bool, use_cache: bool = False):
+    """A tarski reader that has parsed ``domain`` (spelt for ``objects``) and the spelling;
+    ``(None, spelling)`` when ``use_cache`` and that text is known to be accepted."""
     spelling, renamed = _spelling(domain, objects)
     key = (id(domain), renamed)
     reader = _unused_readers.pop(key, None)
     if reader is None:
+        text = write_domain(domain, spelling)
+        digest = _key(text) if use_cache else None
+        if digest is not None and _known(digest):
+            return None, spelling
         reader = _reader()
         try:
-            reader.parse_domain_string(write_domain(domain, spelling))
+            reader.parse_domain_string(text)
         except Exception as exc:  # tarski raises many unrelated types
             raise PDDLError(f"tarski does not read this domain: {exc}", filename, line, col) from None
+        if digest is not None:
+            _remember(digest)
     if keep:
         _unused_readers[key] = reader
         weakref.finalize(domain, _unused_readers.pop, key, None)
@@ -78,13 +184,26 @@ def _parse_domain(domain: Domain, objects, filename: str, line: int, col: int, k
 
 
 def check_domain(domain: Domain, filename: str = "<string>", line: int = 1, col: int = 1) -> None:
-    """Raise ``PDDLError`` at ``line:col`` when tarski refuses ``domain`` as sct writes it."""
-    _parse_domain(domain, domain.constants, filename, line, col, keep=True)
+    """Raise ``PDDLError`` at ``line:col`` when tarski refuses ``domain`` as sct writes it
+    (in mode ``domain``, once per domain text: see the module's doc)."""
+    how = mode()
+    if how == "off":
+        return
+    _parse_domain(domain, domain.constants, filename, line, col, keep=True, use_cache=how == "domain")
 
 
 def check_problem(problem: Problem, domain: Domain, filename: str = "<string>", line: int = 1, col: int = 1) -> None:
-    """Raise ``PDDLError`` at ``line:col`` when tarski refuses ``problem`` as sct writes it."""
-    reader, spelling = _parse_domain(domain, {**domain.constants, **problem.objects}, filename, line, col, keep=False)
+    """Raise ``PDDLError`` at ``line:col`` when tarski refuses ``problem`` as sct writes it
+    (in mode ``domain``, only the problem that comes with a fresh domain check)."""
+    how = mode()
+    if how == "off":
+        return
+    objects = {**domain.constants, **problem.objects}
+    if how == "domain":
+        spelling, renamed = _spelling(domain, objects)
+        if (id(domain), renamed) not in _unused_readers:
+            return  # the domain's verdict was remembered, or its fresh parse was used: sct's reader decides
+    reader, spelling = _parse_domain(domain, objects, filename, line, col, keep=False)
     try:
         reader.parse_instance_string(write_problem(problem, domain, spelling))
     except Exception as exc:

@@ -59,6 +59,8 @@ RETRY = Template("Your answer cannot be used: $error. Give the whole state again
 class PerceptionError(SctError):
     """Perception gave no usable state."""
 
+    tool_kind = "perception"
+
 
 def perception_prompt(task: Task, scene: str = SCENE) -> str:
     """The paper's perception prompt for ``task``."""

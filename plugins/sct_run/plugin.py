@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import run_command
-
-    cli.add_command(run_command)
+    cli.add_command(lazy_command(
+        "run", "sct_run.cli:run_command",
+        "Run a recipe end to end: domain, training data, SFT / RL / DPO, evaluation, report."))

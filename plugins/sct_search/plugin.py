@@ -2,10 +2,10 @@
 
 from sct_sdk import hookimpl
 
-from .planners import AstarPlanner, GbfsPlanner
-
 
 @hookimpl
 def sct_register_planners(register):
+    from .planners import AstarPlanner, GbfsPlanner  # on first use of the planners, not when the plugin loads
+
     register(GbfsPlanner())
     register(AstarPlanner())

@@ -8,7 +8,18 @@ See docs/suites.md.
 
 from __future__ import annotations
 
-from sct_sdk.suites import PAPER_BUCKETS, Bucket, CertifiedTask, Suite, SuiteTask, TaskFamily, bucket_of
+from typing import TYPE_CHECKING
+
+from sct_sdk.lazy import lazy_exports
+
+#: the suite types of ``sct_sdk.suites``, re-exported (through ``_sdk``) on first use
+_EXPORTS = dict.fromkeys(("PAPER_BUCKETS", "Bucket", "CertifiedTask", "Suite", "SuiteTask", "TaskFamily", "bucket_of"),
+                         "_sdk")
+
+if TYPE_CHECKING:
+    from sct_sdk.suites import PAPER_BUCKETS, Bucket, CertifiedTask, Suite, SuiteTask, TaskFamily, bucket_of
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 
 def get_suite(name: str) -> Suite:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 
 
 @hookimpl
@@ -23,6 +24,6 @@ def sct_register_suites(register):
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import suite_group
-
-    cli.add_command(suite_group)
+    cli.add_command(lazy_command(
+        "suite", "sct_suites.cli:suite_group",
+        "Evaluation suites: Blocksworld Classic/Hard/Align and the unseen domains."))

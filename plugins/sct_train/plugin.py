@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from sct_sdk import hookimpl
+from sct_sdk.lazycli import lazy_command
 
 
 @hookimpl
@@ -24,7 +25,8 @@ def sct_register_recipes(sct, register):
 
 @hookimpl
 def sct_register_commands(cli):
-    from .cli import recipe_group, train_group
-
-    cli.add_command(train_group)
-    cli.add_command(recipe_group)
+    cli.add_command(lazy_command(
+        "train", "sct_train.cli:train_group", "Train a model: SFT, RL (CPO, LCCS, success) or DPO, from a config file."))
+    cli.add_command(lazy_command(
+        "recipe", "sct_train.cli:recipe_group",
+        "The training recipes (rows of the paper's tables) that 'sct run --recipe' runs."))

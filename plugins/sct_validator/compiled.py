@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sct_sdk.errors import clip
 from sct_sdk.model import ActionSchema, Atom, Condition, Task, is_variable
 from sct_sdk.validators import FailureKind
 
@@ -153,7 +154,7 @@ class CompiledTask:
     def _instantiate(self, name: str, args: tuple[str, ...]) -> GroundAction | Rejection:
         schema = self.schemas.get(name)
         if schema is None:
-            return Rejection(FailureKind.UNKNOWN_ACTION, f"unknown action '{name}'{self._suggestion(name)}")
+            return Rejection(FailureKind.UNKNOWN_ACTION, f"unknown action '{clip(name)}'{self._suggestion(name)}")
         if len(args) != len(schema.parameters):
             signature = " ".join(v for v, _ in schema.parameters)
             return Rejection(
@@ -163,7 +164,7 @@ class CompiledTask:
         for position, (arg, (variable, accepted)) in enumerate(zip(args, schema.parameters), start=1):
             types = self.object_types.get(arg)
             if types is None:
-                return Rejection(FailureKind.UNKNOWN_OBJECT, f"argument {position} of '{name}': unknown object '{arg}'")
+                return Rejection(FailureKind.UNKNOWN_OBJECT, f"argument {position} of '{name}': unknown object '{clip(arg)}'")
             if types.isdisjoint(accepted):
                 expected = " or ".join(sorted(accepted))
                 return Rejection(

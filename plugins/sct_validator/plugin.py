@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import weakref
+from typing import TYPE_CHECKING
 
 from sct_sdk import hookimpl
-from sct_sdk.model import Plan, Task
-from sct_sdk.validators import ValidationResult
 
-from .validator import ForcedReplay, PlanValidator
+if TYPE_CHECKING:  # the validator itself imports on first use: loading the plugin stays cheap
+    from sct_sdk.model import Plan, Task
+    from sct_sdk.validators import ValidationResult
+
+    from .validator import ForcedReplay, PlanValidator
 
 
 class SctValidator:
@@ -25,6 +28,8 @@ class SctValidator:
         entry = self._compiled.get(key)
         if entry is not None and entry[0]() is task:
             return entry[1]
+        from .validator import PlanValidator
+
         validator = PlanValidator(task)
         try:
             ref = weakref.ref(task, lambda dead, key=key: self._forget(key, dead))

@@ -2,17 +2,11 @@
 
 from __future__ import annotations
 
-import importlib
 from types import ModuleType
 
-from sct_sdk.errors import SctError
-
-INSTALL = "pip install 'sct[vla]'"
+from sct_sdk.extras import need as need_extra
 
 
 def need(module: str) -> ModuleType:
-    """``module``, or an ``SctError`` naming the install."""
-    try:
-        return importlib.import_module(module)
-    except ImportError:
-        raise SctError(f"the policy link needs {module.partition('.')[0]}: {INSTALL}") from None
+    """``module``, or an ``SctError`` naming the install (``pip install 'sct[vla]'``)."""
+    return need_extra(module, "the policy link", "vla")
