@@ -2,12 +2,13 @@
 
     python benchmarks/planning.py [--quick]
 
-Per problem (8-30 blocks, seeded), the median wall time of
+Per problem (8-100 blocks, seeded), the median wall time of
 - sct: ``Sct().load_task`` + ``Sct().solve(task, planner="gbfs")`` in-process (parse, ground, search),
 - Fast Downward ``--alias lama-first`` as a whole process (how FD is used),
-- pyperplan as a library (parse, ground, GBFS with hFF),
-- unified-planning: PDDLReader + OneshotPlanner("fast-downward"),
-and, for 20 blocks, grounding time of ``sct_sdk.grounding.compile_task`` vs FD's translator and
+- pyperplan as a library (parse, ground, GBFS with hFF), up to 30 blocks,
+- unified-planning: PDDLReader + OneshotPlanner("fast-downward"), up to 30 blocks,
+then per size the FD/sct time ratios and the plan lengths of both, and, for 20 and 100
+blocks, grounding time of ``sct_sdk.grounding.compile_task`` vs FD's translator and
 pyperplan's grounder. Plans are checked with VAL. Ratios are peer time / sct time.
 """
 
@@ -38,7 +39,13 @@ from harness import (
 
 from sct_sdk import Sct
 
-SIZES = (8, 12, 16, 20, 30)
+SIZES = (8, 12, 16, 20, 30, 50, 100)
+#: above this many blocks pyperplan (already past its limit at 30) and unified-planning (FD
+#: again, plus its own overhead) are not run, and runs get ``--scale-timeout``
+PEERS_UP_TO = 30
+#: grounding is timed on these sizes (seed 0)
+GROUNDING_SIZES = (20, 100)
+GROUNDING_TARGETS = {20: "< 20 ms", 100: "<= 0.4 s"}
 
 
 def sct_solve(sct: Sct, domain: Path, problem: Path, timeout_s: float) -> tuple[str, list[str], dict]:
@@ -59,31 +66,37 @@ def plan_valid(domain: Path, problem: Path, lines: list[str]) -> bool:
     return peers.val_validate(domain, problem, plan_file)
 
 
-def measure_sct(sct: Sct, domain: Path, problem: Path, args) -> Measured:
-    measured = median_of(args.repeat, lambda: run_isolated(sct_solve, sct, domain, problem, args.timeout,
-                                                           timeout_s=args.timeout + 5))
+def measure_sct(sct: Sct, domain: Path, problem: Path, args, timeout_s: float) -> Measured:
+    measured = median_of(args.repeat, lambda: run_isolated(sct_solve, sct, domain, problem, timeout_s,
+                                                           timeout_s=timeout_s + 5))
     if measured.ok and measured.value[0] != "solved":
         return Measured(None, note=measured.value[0])
     return measured
 
 
-def planning_rows(sct: Sct | None, workdir: Path, args) -> tuple[list[list[str]], list[list[str]], dict]:
+def planning_rows(sct: Sct | None, workdir: Path, args) -> tuple[list[list[str]], list[list[str]], dict, dict]:
     """The comparison rows, per problem the split of sct's time (its last run), and per size
-    the FD/sct time ratios."""
+    the FD/sct time ratios and the (sct, FD) plan lengths of the problems both solved."""
     rows, split_rows = [], []
     fd_over_sct: dict[int, list[float]] = {}
+    lengths: dict[int, list[tuple[int, int]]] = {}
+    skipped = Measured(None, note="not run")
     for n_blocks in args.sizes:
+        timeout_s = args.timeout if n_blocks <= PEERS_UP_TO else args.scale_timeout
         for seed in range(args.seeds):
             domain, problem = random_blocks.write_problem(workdir, n_blocks, seed)
-            ours = measure_sct(sct, domain, problem, args) if sct else Measured(None, note="no sct planner")
-            fd = median_of(args.repeat, partial(peers.fast_downward_process, domain, problem, args.timeout))
-            pyperplan = median_of(args.repeat, partial(
-                run_isolated, peers.pyperplan_gbfs_hff, domain, problem, timeout_s=args.timeout))
-            up = median_of(args.repeat, partial(
-                run_isolated, peers.unified_planning_fd, domain, problem, timeout_s=args.timeout))
+            ours = measure_sct(sct, domain, problem, args, timeout_s) if sct else Measured(None, note="no sct planner")
+            fd = median_of(args.repeat, partial(peers.fast_downward_process, domain, problem, timeout_s))
+            pyperplan = up = skipped
+            if n_blocks <= PEERS_UP_TO:
+                pyperplan = median_of(args.repeat, partial(
+                    run_isolated, peers.pyperplan_gbfs_hff, domain, problem, timeout_s=timeout_s))
+                up = median_of(args.repeat, partial(
+                    run_isolated, peers.unified_planning_fd, domain, problem, timeout_s=timeout_s))
             ours_valid = "-" if not ours.ok else ("yes" if plan_valid(domain, problem, ours.value[1]) else "NO")
             if ours.ok and fd.ok:
                 fd_over_sct.setdefault(n_blocks, []).append(fd.seconds / ours.seconds)
+                lengths.setdefault(n_blocks, []).append((len(ours.value[1]), len(fd.value)))
             if ours.ok:
                 split = ours.value[2]
                 split_rows.append([f"{n_blocks} blocks, seed {seed}", fmt_s(split["parse_s"]),
@@ -96,18 +109,22 @@ def planning_rows(sct: Sct | None, workdir: Path, args) -> tuple[list[list[str]]
                 fmt_s(pyperplan.seconds, pyperplan.note), ratio(pyperplan.seconds, ours.seconds),
                 fmt_s(up.seconds, up.note), ratio(up.seconds, ours.seconds),
             ])
-    return rows, split_rows, fd_over_sct
+    return rows, split_rows, fd_over_sct, lengths
 
 
-def print_ratios(fd_over_sct: dict[int, list[float]]) -> None:
+def print_ratios(fd_over_sct: dict[int, list[float]], lengths: dict[int, list[tuple[int, int]]]) -> None:
     for n_blocks, ratios in fd_over_sct.items():
+        pairs = lengths[n_blocks]
+        ours, theirs = sum(p[0] for p in pairs), sum(p[1] for p in pairs)
         console.print(f"{n_blocks} blocks: FD lama-first / sct per problem: "
-                      + ", ".join(f"{r:.1f}x" for r in ratios) + f" (median {statistics.median(ratios):.1f}x)")
+                      + ", ".join(f"{r:.1f}x" for r in ratios) + f" (median {statistics.median(ratios):.1f}x); "
+                      + "plan lengths sct/FD: " + ", ".join(f"{a}/{b}" for a, b in pairs)
+                      + f" (total {ours}/{theirs} = {ours / theirs:.2f})")
 
 
-def grounding_rows(sct: Sct, workdir: Path, args) -> list[list[str]]:
-    """Grounding 20 blocks: sct's compile_task vs FD's translator and pyperplan's grounder."""
-    domain, problem = random_blocks.write_problem(workdir, 20, 0)
+def grounding_rows(sct: Sct, workdir: Path, args, n_blocks: int) -> list[list[str]]:
+    """Grounding ``n_blocks`` blocks: sct's compile_task vs FD's translator and pyperplan's grounder."""
+    domain, problem = random_blocks.write_problem(workdir, n_blocks, 0)
     task = sct.load_task(domain, problem)
     rows = []
     try:
@@ -118,8 +135,8 @@ def grounding_rows(sct: Sct, workdir: Path, args) -> list[list[str]]:
         ours_s, compiled = time_call(lambda: compile_task(task), args.repeat * 4)
         ours_note = f"{compiled.n_operators} operators"
     rows.append(["sct compile_task (in-process)", fmt_s(ours_s, ours_note), ours_note, "1.0x" if ours_s else "-",
-                 "< 20 ms"])
-    fd_translate = median_of(args.repeat, lambda: _fd_translate_measure(domain, problem, args.timeout))
+                 GROUNDING_TARGETS.get(n_blocks, "")])
+    fd_translate = median_of(args.repeat, lambda: _fd_translate_measure(domain, problem, args.scale_timeout))
     rows.append(["Fast Downward translator (log)", fmt_s(fd_translate.seconds, fd_translate.note),
                  f"{fd_translate.value} operators" if fd_translate.ok else "-", ratio(fd_translate.seconds, ours_s), ""])
     parsed = peers.pyperplan_parse(domain, problem)
@@ -151,9 +168,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--timeout", type=float, default=30.0, help="per run, seconds")
+    parser.add_argument("--scale-timeout", type=float, default=300.0,
+                        help=f"per run above {PEERS_UP_TO} blocks (FD takes minutes at 100), seconds")
     args = parser.parse_args(argv)
     if args.quick:
-        args.seeds, args.repeat, args.timeout = 1, 1, 10.0
+        args.seeds, args.repeat, args.timeout, args.scale_timeout = 1, 1, 10.0, 60.0
     sct = Sct()
     has_gbfs = "gbfs" in sct.planners
     if has_gbfs:  # load the planner's lazy imports once, outside the timed children
@@ -163,20 +182,23 @@ def main(argv: list[str] | None = None) -> None:
         console.print(f"[yellow]no 'gbfs' planner installed (planners: {sct.planners.names()}): peers only[/]")
     with tempfile.TemporaryDirectory(prefix="bench-blocks-") as tmp:
         workdir = Path(tmp)
-        rows, split_rows, fd_over_sct = planning_rows(sct if has_gbfs else None, workdir, args)
+        rows, split_rows, fd_over_sct, lengths = planning_rows(sct if has_gbfs else None, workdir, args)
         print_table(
-            f"Random Blocksworld: median wall time over {args.repeat} run(s), limit {args.timeout:g} s",
+            f"Random Blocksworld: median wall time over {args.repeat} run(s), limit {args.timeout:g} s "
+            f"({args.scale_timeout:g} s above {PEERS_UP_TO} blocks)",
             ["problem", "sct gbfs", "len", "VAL", "FD lama-first", "len", "FD/sct",
              "pyperplan", "pp/sct", "unified-planning", "UP/sct"],
             rows,
             caption="sct: in-process parse+ground+search; FD: whole process; pyperplan: library GBFS+hFF; "
-                    "UP: PDDLReader + OneshotPlanner(fast-downward). Target: FD/sct >= 3x at 20 blocks.",
+                    f"UP: PDDLReader + OneshotPlanner(fast-downward) (both up to {PEERS_UP_TO} blocks). "
+                    "Targets: FD/sct >= 3x at 20 blocks, >= 5x at 30, 50 and 100 blocks.",
         )
-        print_ratios(fd_over_sct)
+        print_ratios(fd_over_sct, lengths)
         print_table("Where sct's time goes (last run)", ["problem", "parse", "ground", "search", "expanded"],
                     split_rows)
-        print_table("Grounding 20 blocks (seed 0)", ["grounder", "time", "size", "peer/sct", "target"],
-                    grounding_rows(sct, workdir, args))
+        for n_blocks in GROUNDING_SIZES:
+            print_table(f"Grounding {n_blocks} blocks (seed 0)", ["grounder", "time", "size", "peer/sct", "target"],
+                        grounding_rows(sct, workdir, args, n_blocks))
 
 
 if __name__ == "__main__":

@@ -87,6 +87,8 @@ def assert_same_ff(compiled, native: RelaxedExploration, python: RelaxedExplorat
         h, expected = native.ff(state), python.ff(state)
         assert h == expected and type(h) is type(expected)
         assert native.preferred == python.preferred, f"helpful actions differ in state {state:#x}"
+        assert native.relaxed_plan == python.relaxed_plan, f"relaxed plans differ in state {state:#x}"
+        assert len(native.relaxed_plan) == (h if h != INFINITY else 0)
         finite += h not in (0, INFINITY)
     return finite
 

@@ -2,8 +2,8 @@
  *
  * A line-by-line port of the pure-Python algorithms in heuristics.py and landmarks.py over
  * the same relaxed-operator arrays: the same bucket queue (last in, first out within a
- * bucket), the same supporters and the same relaxed-plan extraction, so heuristic values
- * and helpful actions are identical to the Python fallback.
+ * bucket), the same supporters and the same relaxed-plan extraction, so heuristic values,
+ * helpful actions and relaxed plans are identical to the Python fallback.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -34,6 +34,8 @@ typedef struct {
     /* per-call work arrays */
     int64_t *dist, *pending;
     int *supporter, *facts, *stack, *preferred, *unsat, *fire, *queue;
+    int64_t *plan; /* per relaxed-plan operator: the distance of its fact << 32 | extraction order */
+    int *plan_ops, *plan_sorted; /* relaxed-plan operators in extraction order / level order */
     char *reached;
     unsigned int *op_mark, *fact_mark;
     unsigned int stamp;
@@ -47,7 +49,8 @@ static void free_all(Exploration *self) {
                     self->multi_start, self->required_start, self->single, self->multi,
                     self->required, self->free_ops, self->goals, self->is_goal, self->pending_init,
                     self->dist, self->pending, self->supporter, self->facts, self->stack,
-                    self->preferred, self->unsat, self->fire, self->queue, self->reached,
+                    self->preferred, self->unsat, self->fire, self->queue, self->reached, self->plan,
+                    self->plan_ops, self->plan_sorted,
                     self->op_mark, self->fact_mark};
     for (size_t i = 0; i < sizeof(ptrs) / sizeof(ptrs[0]); i++)
         PyMem_Free(ptrs[i]);
@@ -260,7 +263,11 @@ static int Exploration_init(Exploration *self, PyObject *args, PyObject *kwds) {
     self->reached = alloc(nf, 1);
     self->op_mark = alloc(no, sizeof(unsigned int));
     self->fact_mark = alloc(nf, sizeof(unsigned int));
-    if (!self->dist || !self->pending || !self->supporter || !self->facts || !self->stack ||
+    self->plan = alloc(no, sizeof(int64_t));
+    self->plan_ops = alloc(no, sizeof(int));
+    self->plan_sorted = alloc(no, sizeof(int));
+    if (!self->plan || !self->plan_ops || !self->plan_sorted || !self->dist || !self->pending ||
+        !self->supporter || !self->facts || !self->stack ||
         !self->preferred || !self->unsat || !self->fire || !self->queue || !self->reached ||
         !self->op_mark || !self->fact_mark)
         goto done;
@@ -353,7 +360,29 @@ static int cmp_int(const void *a, const void *b) {
     return (x > y) - (x < y);
 }
 
-/* Mark the relaxed plan backwards from the goals: its size and the helpful actions. */
+static int cmp_int64(const void *a, const void *b) {
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* A list of Python ints from a C array. */
+static PyObject *int_list(const int *values, Py_ssize_t n) {
+    PyObject *list = PyList_New(n);
+    if (list == NULL)
+        return NULL;
+    for (Py_ssize_t k = 0; k < n; k++) {
+        PyObject *v = PyLong_FromLong(values[k]);
+        if (v == NULL) {
+            Py_DECREF(list);
+            return NULL;
+        }
+        PyList_SET_ITEM(list, k, v);
+    }
+    return list;
+}
+
+/* Mark the relaxed plan backwards from the goals: its size, the helpful actions, and its
+ * operators in level order (the distance of the fact each supports, then extraction order). */
 static PyObject *extract(Exploration *self) {
     unsigned int stamp = next_stamp(self);
     int64_t *dist = self->dist;
@@ -367,11 +396,13 @@ static PyObject *extract(Exploration *self) {
         }
     }
     while (top) {
-        int o = self->supporter[self->stack[--top]];
+        int f = self->stack[--top];
+        int o = self->supporter[f];
         if (self->op_mark[o] == stamp)
             continue;
         self->op_mark[o] = stamp;
-        h++;
+        self->plan[h] = (dist[f] < INT32_MAX ? dist[f] : INT32_MAX) << 32 | h;
+        self->plan_ops[h++] = o;
         int applicable = 1;
         for (Py_ssize_t k = self->pre_start[o]; k < self->pre_start[o + 1]; k++) {
             int p = self->pre[k];
@@ -388,18 +419,16 @@ static PyObject *extract(Exploration *self) {
                 self->preferred[n_pref++] = self->members[k];
     }
     qsort(self->preferred, (size_t)n_pref, sizeof(int), cmp_int);
-    PyObject *list = PyList_New(n_pref);
-    if (list == NULL)
+    qsort(self->plan, (size_t)h, sizeof(int64_t), cmp_int64);
+    for (Py_ssize_t k = 0; k < h; k++)
+        self->plan_sorted[k] = self->plan_ops[self->plan[k] & 0xffffffff];
+    PyObject *preferred = int_list(self->preferred, n_pref);
+    PyObject *plan = preferred ? int_list(self->plan_sorted, h) : NULL;
+    if (plan == NULL) {
+        Py_XDECREF(preferred);
         return NULL;
-    for (Py_ssize_t k = 0; k < n_pref; k++) {
-        PyObject *v = PyLong_FromLong(self->preferred[k]);
-        if (v == NULL) {
-            Py_DECREF(list);
-            return NULL;
-        }
-        PyList_SET_ITEM(list, k, v);
     }
-    return Py_BuildValue("(lN)", h, list);
+    return Py_BuildValue("(lNN)", h, preferred, plan);
 }
 
 static PyObject *Exploration_ff(Exploration *self, PyObject *state) {
@@ -420,7 +449,7 @@ static PyObject *Exploration_ff(Exploration *self, PyObject *state) {
     for (Py_ssize_t k = 0; k < self->n_goals; k++)
         goals_true += dist[self->goals[k]] == 0;
     if (goals_true == self->n_goals)
-        return Py_BuildValue("(iN)", 0, PyList_New(0));
+        return Py_BuildValue("(iNN)", 0, PyList_New(0), PyList_New(0));
     memcpy(pending, self->pending_init, (size_t)self->n_ops * sizeof(int64_t));
     Py_ssize_t used = 0, goals_left = self->n_goals;
     for (Py_ssize_t k = 0; k < n_init; k++)
@@ -479,7 +508,7 @@ static PyObject *Exploration_ff(Exploration *self, PyObject *state) {
             }
         }
     }
-    return Py_BuildValue("(dN)", Py_HUGE_VAL, PyList_New(0));
+    return Py_BuildValue("(dNN)", Py_HUGE_VAL, PyList_New(0), PyList_New(0));
 }
 
 /* The achievers of ``fact`` reachable without reaching it (landmarks._first_achievers). */
@@ -592,8 +621,9 @@ done:
 
 static PyMethodDef Exploration_methods[] = {
     {"ff", (PyCFunction)Exploration_ff, METH_O,
-     "ff(state_bytes) -> (h, preferred): hFF of a state (little-endian atom bytes) and its "
-     "helpful actions, sorted; h is 0 in goal states and inf where the goal is unreachable."},
+     "ff(state_bytes) -> (h, preferred, plan): hFF of a state (little-endian atom bytes), its "
+     "helpful actions (sorted) and its relaxed plan's operators in level order; h is 0 in goal "
+     "states and inf where the goal is unreachable (both lists empty)."},
     {"first_achievers", (PyCFunction)Exploration_first_achievers, METH_VARARGS,
      "first_achievers(init_facts, fact, achievers) -> the achievers of fact that are "
      "relaxed-reachable from init_facts without reaching fact."},

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from functools import cached_property
 
 from sct_sdk.grounding import CompiledTask
 
@@ -29,6 +30,8 @@ INFINITY = math.inf
 #: the integer distance of a fact not reached (yet) in hFF's exploration
 UNREACHED = 1 << 62
 _PRE_WEIGHT = 1 << 40
+#: relaxed-plan levels are capped here (as the C extension's 32-bit field)
+_MAX_LEVEL = (1 << 31) - 1
 
 
 class BitLister:
@@ -87,12 +90,14 @@ class RelaxedExploration:
         self.members: list[list[int]] = []
         index: dict[tuple, int] = {}
         for o, p in enumerate(task.pre_atoms):
-            pre, add = p, task.add_atoms[o]
-            if task.neg[o]:
-                pre += tuple(not_fact[a] for a in _bits(task.neg[o]))
-            if task.delete[o] & negated_mask:
-                add += tuple(not_fact[d] for d in _bits(task.delete[o] & negated_mask))
-            key = (frozenset(pre), frozenset(add))
+            pre, add = p, task.add_atoms[o]  # sorted, without repeats (compile_task's)
+            key = (pre, add)
+            if negated_mask:
+                if task.neg[o]:
+                    pre += tuple(not_fact[a] for a in _bits(task.neg[o]))
+                if task.delete[o] & negated_mask:
+                    add += tuple(not_fact[d] for d in _bits(task.delete[o] & negated_mask))
+                key = (tuple(sorted(set(pre))), tuple(sorted(set(add))))
             r = index.get(key)
             if r is None:
                 r = index[key] = len(self.pre)
@@ -107,14 +112,8 @@ class RelaxedExploration:
             for p in pre:
                 required_by[p].append(o)
         self.required_by = required_by
-        #: per fact: (operator, adds) of the operators it alone enables, and the other operators
-        self._single = [tuple((o, self.add[o]) for o in ops if len(self.pre[o]) == 1) for ops in required_by]
-        self._multi = [tuple(o for o in ops if len(self.pre[o]) > 1) for ops in required_by]
         self._unsat = [len(p) for p in self.pre]
         self._list_bits = BitLister(n)
-        #: per operator: -_PRE_WEIGHT per precondition; each reached one adds _PRE_WEIGHT plus
-        #: its cost, so the value turns non-negative, equal to hadd's sum, with the last one
-        self._pending = [-_PRE_WEIGHT * len(p) for p in self.pre]
         self._free_ops = [o for o, p in enumerate(self.pre) if not p]
         self._unreached = [UNREACHED] * size
         self.goal_facts = _bits(task.goal_pos) + [not_fact[a] for a in _bits(task.goal_neg)]
@@ -128,6 +127,9 @@ class RelaxedExploration:
         self.evaluations = 0
         #: after :meth:`ff`: the operators of the relaxed plan that apply in the evaluated state.
         self.preferred: list[int] = []
+        #: after :meth:`ff`: the relaxed plan's (relaxed) operators by level: the distance of
+        #: the fact each supports, then the order the extraction marked them.
+        self.relaxed_plan: list[int] = []
         native = relaxed_module()
         #: the C extension's exploration over the same relaxed operators; None: pure Python
         self.native = None if native is None else native.Exploration(
@@ -147,17 +149,30 @@ class RelaxedExploration:
         """
         self.evaluations += 1
         if self.native is not None:
-            h, self.preferred = self.native.ff(state.to_bytes(self._list_bits.n_bytes, "little"))
+            packed = state.to_bytes(self._list_bits.n_bytes, "little")
+            h, self.preferred, self.relaxed_plan = self.native.ff(packed)
             return h
         return self._ff_python(state)
 
+    @cached_property
+    def _python_tables(self) -> tuple[list, list, list[int]]:
+        """The pure-Python hFF's tables (the C extension has its own): per fact, (operator,
+        adds) of the operators it alone enables, and the other operators requiring it; per
+        operator, -_PRE_WEIGHT per precondition: each reached one adds _PRE_WEIGHT plus its
+        cost, so the value turns non-negative, equal to hadd's sum, with the last one."""
+        pre, add = self.pre, self.add
+        single = [tuple((o, add[o]) for o in ops if len(pre[o]) == 1) for ops in self.required_by]
+        multi = [tuple(o for o in ops if len(pre[o]) > 1) for ops in self.required_by]
+        return single, multi, [-_PRE_WEIGHT * len(p) for p in pre]
+
     def _ff_python(self, state: int) -> float:
-        self.preferred = []
+        self.preferred, self.relaxed_plan = [], []
         if self.task.is_goal(state):
             return 0
-        is_goal, single, multi, add_atoms = self._is_goal, self._single, self._multi, self.add
+        single, multi, pending = self._python_tables
+        is_goal, add_atoms = self._is_goal, self.add
         dist = self._unreached[:]
-        pending = self._pending[:]
+        pending = pending[:]
         supporter = self._supporter
         goals_left = len(self.goal_facts)
         buckets = [self.facts(state)]
@@ -210,7 +225,8 @@ class RelaxedExploration:
         return INFINITY
 
     def _extract(self, state: int, dist: list[int]) -> int:
-        """Mark the relaxed plan backwards from the goals; count it and collect helpful actions."""
+        """Mark the relaxed plan backwards from the goals; count it, collect helpful actions
+        and list its operators by level."""
         self._stamp += 1
         stamp, op_mark, atom_mark = self._stamp, self._op_mark, self._atom_mark
         supporter, pre_atoms = self._supporter, self.pre
@@ -218,12 +234,14 @@ class RelaxedExploration:
         for g in stack:
             atom_mark[g] = stamp
         h = 0
-        preferred = self.preferred
+        preferred, levels = self.preferred, []
         while stack:
-            o = supporter[stack.pop()]
+            f = stack.pop()
+            o = supporter[f]
             if op_mark[o] == stamp:
                 continue
             op_mark[o] = stamp
+            levels.append((min(dist[f], _MAX_LEVEL), h, o))
             h += 1
             applicable = True
             for p in pre_atoms[o]:
@@ -235,6 +253,8 @@ class RelaxedExploration:
             if applicable:
                 preferred.extend(self.members[o])
         preferred.sort()
+        levels.sort()
+        self.relaxed_plan = [o for _, _, o in levels]
         return h
 
     def hmax(self, state: int) -> float:

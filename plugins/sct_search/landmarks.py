@@ -14,6 +14,7 @@ parents of landmarks not yet accepted).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import itemgetter
 
 from sct_sdk.grounding import CompiledTask
 
@@ -121,18 +122,23 @@ def find_landmarks(task: CompiledTask, relaxed: RelaxedExploration) -> Landmarks
 class _ParentUnion:
     """The union of the parent masks of a set of landmarks, taken a byte of the set at a time.
 
-    Each row (byte position) maps a byte value to its landmarks' union, filled on first use.
+    Only the byte positions that hold a landmark are read; each maps a byte value to its
+    landmarks' union, filled on first use.
     """
 
     def __init__(self, parents: dict[int, tuple[int, int]], width: int):
         self.parents = parents
         self.n_bytes = max(1, (width + 7) // 8)
+        self.positions = sorted({i // 8 for i in parents})
+        self._pick = itemgetter(*self.positions, 0) if self.positions else None  # 0: always a tuple
         self.rows: list[dict[int, tuple[int, int]]] = [{} for _ in range(self.n_bytes)]
 
     def __call__(self, landmarks: int) -> tuple[int, int]:
         atoms = negs = 0
+        if not landmarks:
+            return atoms, negs
         rows = self.rows
-        for j, b in enumerate(landmarks.to_bytes(self.n_bytes, "little")):
+        for j, b in zip(self.positions, self._pick(landmarks.to_bytes(self.n_bytes, "little"))):
             if b:
                 union = rows[j].get(b)
                 if union is None:

@@ -11,6 +11,7 @@ from sct_sdk.model import Plan, Task
 from sct_sdk.planners import SearchResult, SolveOptions, SolveStatus
 
 from .astar import astar
+from .elimination import eliminate_actions
 from .heuristics import RelaxedExploration
 from .landmarks import LandmarkCount, find_landmarks
 from .lazy_gbfs import lazy_gbfs
@@ -32,14 +33,13 @@ def _shuffled_rank(n_operators: int, seed: int, attempt: int) -> list[int]:
     return rank
 
 
-def _plan_of(task: CompiledTask, outcome: Outcome) -> tuple[Plan, float, list[int]]:
-    path = outcome.space.path(outcome.goal)
-    ops = outcome.space.operators(path)
-    return Plan(tuple(task.steps[o] for o in ops)), float(sum(task.cost[o] for o in ops)), path
+def _plan_of(task: CompiledTask, ops: list[int]) -> tuple[Plan, float]:
+    return Plan(tuple(task.steps[o] for o in ops)), float(sum(task.cost[o] for o in ops))
 
 
 class LamaSearch:
-    """Lazy GBFS with hFF and the landmark count; landmarks are found once per task."""
+    """Lazy GBFS with hFF, the landmark count and relaxed-plan lookahead; landmarks are found
+    once per task, and each plan found is shortened by greedy action elimination."""
 
     def __init__(self, task: CompiledTask, successors: SuccessorGenerator, stats: dict):
         self.task, self.successors = task, successors
@@ -54,7 +54,18 @@ class LamaSearch:
         return self.relaxed.evaluations
 
     def run(self, limits: Limits, rank: list[int] | None = None) -> Outcome:
-        return lazy_gbfs(self.task, self.successors, self.relaxed, limits, rank, self.landmarks)
+        """Search; the reordered runs for ``n_plans`` (a ``rank``) go without lookahead, which
+        would follow the same relaxed plans whatever the order."""
+        return lazy_gbfs(self.task, self.successors, self.relaxed, limits, rank, self.landmarks,
+                         lookahead=rank is None)
+
+    def plan(self, outcome: Outcome) -> list[int]:
+        """The operators of the plan ``outcome`` found, after action elimination."""
+        space = outcome.space
+        return eliminate_actions(self.task, space.operators(space.path(outcome.goal)))
+
+    def evaluate(self, state: int) -> float:
+        return self.relaxed.ff(state)
 
 
 class AstarSearch:
@@ -70,6 +81,14 @@ class AstarSearch:
 
     def run(self, limits: Limits, rank: list[int] | None = None) -> Outcome:
         return astar(self.task, self.successors, self.lmcut, limits, rank)
+
+    def plan(self, outcome: Outcome) -> list[int]:
+        """The operators of the (optimal) plan ``outcome`` found."""
+        space = outcome.space
+        return space.operators(space.path(outcome.goal))
+
+    def evaluate(self, state: int) -> float:
+        return self.lmcut(state)
 
 
 def run_planner(name: str, make_search: type[LamaSearch | AstarSearch], task: Task,
@@ -101,8 +120,9 @@ def run_planner(name: str, make_search: type[LamaSearch | AstarSearch], task: Ta
     if outcome.goal is None:
         return result(SolveStatus.UNSOLVABLE, "the reachable state space holds no goal state",
                       expanded=outcome.expanded, generated=outcome.generated)
-    plan, cost, path = _plan_of(compiled, outcome)
-    trace = build_trace(compiled, successors, outcome.space, path) if options.trace else None
+    ops = search.plan(outcome)
+    plan, cost = _plan_of(compiled, ops)
+    trace = build_trace(compiled, successors, outcome.space, ops, search.evaluate) if options.trace else None
     plans = [plan]
     seen = {plan.steps}
     attempt = 0
@@ -113,7 +133,7 @@ def run_planner(name: str, make_search: type[LamaSearch | AstarSearch], task: Ta
         if extra.stopped:
             break
         if extra.goal is not None:
-            other = _plan_of(compiled, extra)[0]
+            other = _plan_of(compiled, search.plan(extra))[0]
             if other.steps not in seen:
                 seen.add(other.steps)
                 plans.append(other)
@@ -135,7 +155,8 @@ class AstarPlanner:
 
 class GbfsPlanner:
     """Satisficing: lazy greedy best-first search with hFF, landmarks and preferred operators
-    (LAMA-style).  With ``SolveOptions(optimal=True)`` it runs A* instead (optimal plans)."""
+    (LAMA-style), relaxed-plan lookahead, and greedy action elimination of the plan found.
+    With ``SolveOptions(optimal=True)`` it runs A* instead (optimal plans)."""
 
     name = "gbfs"
     supports_optimal = True

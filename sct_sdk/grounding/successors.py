@@ -28,11 +28,21 @@ class SuccessorGenerator:
                 node = children[atom]
             trie[node][0].append(op)
         neg = task.neg
-        #: per node: operators ending here without / with negative preconditions
-        self._plain = tuple(tuple(o for o in ops if not neg[o]) for ops, _ in trie)
-        self._guarded = tuple(tuple(o for o in ops if neg[o]) for ops, _ in trie)
-        self._child_mask = tuple(sum(1 << a for a in ch) for _, ch in trie)
-        self._child = tuple({1 << a: n for a, n in ch.items()} for _, ch in trie)
+        any_neg = any(neg)
+        bit = [1 << a for a in range(len(task.atoms))]  # one int per atom, shared by the nodes
+        leaf: dict[int, int] = {}  # shared by the nodes without children (never changed)
+        plain, guarded, masks, child = [], [], [], []
+        for ops, ch in trie:
+            #: per node: operators ending here without / with negative preconditions
+            plain.append(tuple(o for o in ops if not neg[o]) if any_neg else tuple(ops))
+            guarded.append(tuple(o for o in ops if neg[o]) if any_neg else ())
+            mask = 0
+            for a in ch:
+                mask |= bit[a]
+            masks.append(mask)
+            child.append({bit[a]: n for a, n in ch.items()} if ch else leaf)
+        self._plain, self._guarded = tuple(plain), tuple(guarded)
+        self._child_mask, self._child = tuple(masks), tuple(child)
 
     def applicable(self, state: int) -> list[int]:
         """Applicable operators of ``state``, sorted by operator index."""
