@@ -62,12 +62,6 @@ class Body:
     pull: XYZ = (-0.12, 0.0, 0.0)  # containers: from the closed pose to the open one
     slots: tuple[tuple[float, ...], ...] = ()  # support surfaces: (x, y) places, in order; else a grid
 
-    @property
-    def top(self) -> float:
-        """z of the top face (the support surface) at the body's scene pose."""
-        assert self.xyz is not None
-        return self.xyz[2] + self.size[2] / 2
-
     def colour(self) -> tuple[float, ...]:
         if self.rgba is not None:
             return self.rgba
@@ -152,12 +146,6 @@ class Scene:
     def of(cls, task: Task, scene: "Scene | str | Path | None") -> "Scene":
         """A ``scene`` option: a ``Scene`` as it is, else ``for_task(task, scene)``."""
         return scene if isinstance(scene, Scene) else cls.for_task(task, scene)
-
-    def body(self, name: str) -> Body:
-        try:
-            return self.bodies[name]
-        except KeyError:
-            raise SctError(f"the scene has no body '{name}'") from None
 
 
 def _read(path: Path) -> tuple[SceneFile, str, Path]:

@@ -53,11 +53,11 @@ def top(scene: Scene, world: World, name: str) -> float:
     return world.poses[name][2] + scene.bodies[name].size[2] / 2
 
 
-def within(scene: Scene, world: World, xy: tuple[float, float], support: str, margin: float = 0.0) -> bool:
-    """``xy`` is over ``support``'s footprint (shrunk by ``margin``)."""
+def within(scene: Scene, world: World, xy: tuple[float, float], support: str) -> bool:
+    """``xy`` is over ``support``'s footprint."""
     x, y, _ = world.poses[support]
     dx, dy, _ = scene.bodies[support].size
-    return abs(xy[0] - x) <= dx / 2 - margin + 1e-9 and abs(xy[1] - y) <= dy / 2 - margin + 1e-9
+    return abs(xy[0] - x) <= dx / 2 + 1e-9 and abs(xy[1] - y) <= dy / 2 + 1e-9
 
 
 def support_of(scene: Scene, world: World, name: str, tolerance: float) -> str | None:
