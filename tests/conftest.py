@@ -6,6 +6,13 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Property tests draw the same examples on every run (a landing never hangs on a new random
+# draw); SCT_HYPOTHESIS=explore draws fresh ones, to look for new counterexamples.
+settings.register_profile("fixed", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile("explore" if os.environ.get("SCT_HYPOTHESIS") == "explore" else "fixed")
 
 # SCT_CACHE_DIR empty: tarski's verdicts on domains stay in memory (each test session, and each
 # child process, checks every domain again) and nothing is written under the user's ~/.cache.

@@ -55,6 +55,9 @@ def test_the_base_texts_parse():
     ("(clear ?y) (not", "(clear table) (not", "d.pddl:7:31: undefined constant 'table' in action 'stack'"),
     (":effect (and", ":effekt (and", "d.pddl:8:5: unknown keyword ':effekt' in action 'stack'"),
     ("(:types block)", "(:typs block)", "d.pddl:3:3: unknown domain section ':typs'"),
+    ("(:action stack", "(:action -", "d.pddl:5:12: expected an action name, found '-': a name starts with a letter"),
+    ("(handempty))", "(handempty) (2nd ?x))", "d.pddl:4:75: expected a predicate name, found '2nd': a name starts with "
+                                            "a letter"),
 ])
 def test_domain_errors_are_located(old, new, expected):
     assert old in DOMAIN

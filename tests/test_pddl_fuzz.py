@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 from sct_pddl import parse_domain, parse_problem
 from sct_pddl.sexpr import decode
@@ -91,6 +91,8 @@ def test_mutated_corpus_problem(edits, corpus, blocks):
 
 @settings(max_examples=40, deadline=None)
 @given(name=st.sampled_from(FILES), edits=EDITS)
+@example(name="elevators-sat08-strips/domain.pddl", edits=[(0, 224, 0), (2, 21, 800), (0, 224, 0), (0, 224, 0)])  # an action '-'
+@example(name="elevators-sat08-strips/domain.pddl", edits=[(1, 4903, 1)])  # a type 'define'
 def test_mutated_domains_that_parse_are_read_by_tarski_too(name, edits, corpus):
     """What the reader accepts, the tarski check accepts: its checks miss nothing tarski needs."""
     text = mutate(corpus[name], edits)

@@ -11,7 +11,7 @@ from sct_sdk.model import ROOT_TYPE, ActionSchema, Condition, Domain, Parameter,
 
 from . import syntax
 from .sexpr import Node, SList, Source, Sym
-from .syntax import Scope, expect_list, expect_sym, unsupported
+from .syntax import Scope, expect_list, expect_name, expect_sym, unsupported
 
 _SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions", ":action")
 _REFUSED_SECTIONS = {
@@ -130,7 +130,7 @@ def _declarations(src: Source, sections: list[SList], types, kind: str) -> dict[
             decl = expect_list(src, node, f"a {kind} declaration ({kind} ?x - type ...)")
             if not decl:
                 raise src.error(decl, f"empty {kind} declaration")
-            name = expect_sym(src, decl[0], f"a {kind} name")
+            name = expect_name(src, decl[0], f"a {kind} name")
             if name in out:
                 raise src.error(name, f"duplicate definition of {kind} '{name}'")
             out[str(name)] = PredicateDef(str(name), _parameters(src, decl[1:], types, f"{kind} '{name}'", unique=False))
@@ -157,7 +157,7 @@ def _action(scope: Scope, node: SList) -> ActionSchema:
     src = scope.src
     if len(node) < 2:
         raise src.error(node, "(:action) needs a name")
-    name = expect_sym(src, node[1], "an action name")
+    name = expect_name(src, node[1], "an action name")
     where = f"action '{name}'"
     parts: dict[str, Node] = {}
     body = node[2:]

@@ -68,6 +68,15 @@ def expect_sym(src: Source, node: Node, what: str) -> Sym:
     return node
 
 
+def expect_name(src: Source, node: Node, what: str) -> Sym:
+    """A symbol that starts with a letter, as PDDL's names do (an action or predicate named
+    ``-`` is a slip no reader of PDDL takes)."""
+    name = expect_sym(src, node, what)
+    if not name[0].isalpha():
+        raise src.error(name, f"expected {what}, found '{name}': a name starts with a letter")
+    return name
+
+
 def expect_list(src: Source, node: Node, what: str) -> SList:
     if not isinstance(node, SList):
         raise src.error(node, f"expected {what}, found '{node}'")

@@ -27,6 +27,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
+import re
 import sys
 import weakref
 from pathlib import Path
@@ -129,11 +130,22 @@ def _reader():
 
 
 #: Words tarski's grammar does not take as the name of an object or a type.
-_RESERVED = {"object", "either", "number"}
+#: words tarski's grammar takes as keywords, which it reads as no type or object name (probed one by one)
+_RESERVED = {
+    "object", "either", "number", "define", "domain", "problem", "and", "or", "not", "imply", "exists", "forall",
+    "when", "increase", "decrease", "assign", "scale-up", "scale-down", "minimize", "maximize", "always",
+    "sometime", "within", "preference", "is-violated", "sometime-after", "sometime-before", "always-within",
+    "hold-during", "hold-after", "at-most-once", "int", "float",
+}
+
+
+_ODD_CHARACTER = re.compile(r"[^A-Za-z0-9_-]")
 
 
 def _fresh(name: str, taken: set[str]) -> str:
-    new = f"x-{name}"
+    """A name tarski reads for ``name``: ``x-`` before it, each character no PDDL name has
+    (``=``, ``#``, ...) spelt as ``u`` and its code."""
+    new = "x-" + _ODD_CHARACTER.sub(lambda m: f"u{ord(m.group()):x}", name)
     while new in taken:
         new = "x" + new
     taken.add(new)
@@ -142,13 +154,15 @@ def _fresh(name: str, taken: set[str]) -> str:
 
 def _spelling(domain: Domain, objects) -> tuple[Spelling, tuple]:
     """How tarski is to see the task: a type, object or constant that shares its name with a
-    predicate, a function or a type, is a word tarski reserves or starts with no letter
-    (``3``, which the paper's list format suggests) is renamed, and
+    predicate, a function or a type, is a word tarski reserves, starts with no letter (``3``,
+    which the paper's list format suggests) or holds a character no PDDL name has is renamed, and
     ``(either a b)`` becomes the nearest common supertype of ``a`` and ``b``."""
     symbols = {*domain.predicates, *domain.functions}
     taken = symbols | set(domain.types) | set(objects)
-    types = {t: _fresh(t, taken) for t in domain.types if t in symbols or t in objects or t in _RESERVED and t != ROOT_TYPE}
-    renamed = {o: _fresh(o, taken) for o in objects if o in symbols or o in _RESERVED or not o[0].isalpha()}
+    types = {t: _fresh(t, taken) for t in domain.types if t in symbols or t in objects or t != ROOT_TYPE and (
+        t in _RESERVED or not t[0].isalpha() or _ODD_CHARACTER.search(t))}
+    renamed = {o: _fresh(o, taken) for o in objects
+               if o in symbols or o in _RESERVED or not o[0].isalpha() or _ODD_CHARACTER.search(o)}
 
     def type_text(t: TypeRef) -> str:
         if not isinstance(t, str):
