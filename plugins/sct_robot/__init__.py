@@ -28,6 +28,7 @@ _EXPORTS = {
     "Waypoint": "skills",
     "describe": "skills",
     "plan_motions": "skills",
+    "format_xyz": "skills",
     "SCENE": "vlm",
     "PerceptionError": "vlm",
     "VlmPerception": "vlm",
@@ -46,7 +47,7 @@ if TYPE_CHECKING:
     from .rule import RulePerception, RuleThresholds, rule_state
     from .scene import Body, Scene
     from .skillmap import SkillMap, load_skill_map
-    from .skills import SkillError, StepMotion, Waypoint, describe, plan_motions
+    from .skills import SkillError, StepMotion, Waypoint, describe, format_xyz, plan_motions
     from .vlm import SCENE, PerceptionError, VlmPerception, image_url, perception_prompt, read_answer
     from .vocabulary import known_facts, perceivable_predicates, vocabulary_error
     from .world import World, initial_world
@@ -54,6 +55,6 @@ if TYPE_CHECKING:
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __all__ = ["SCENE", "Body", "PerceptionError", "PerceptionNoise", "RulePerception", "RuleThresholds", "Scene",
-           "SkillError", "SkillMap", "StepMotion", "VlmPerception", "Waypoint", "World", "describe", "image_url",
+           "SkillError", "SkillMap", "StepMotion", "VlmPerception", "Waypoint", "World", "describe", "format_xyz", "image_url",
            "initial_world", "known_facts", "load_skill_map", "perceivable_predicates", "perception_prompt",
            "plan_motions", "read_answer", "rule_state", "vocabulary_error"]

@@ -30,6 +30,11 @@ from .world import World, beside_spot, free_spot, grasp_offset, initial_world, r
 Reachable = Callable[[XYZ], bool]
 
 
+def format_xyz(xyz: Sequence[float]) -> str:
+    """``(x, y, z)`` to the millimetre, for messages."""
+    return "(" + ", ".join(f"{v:.3f}" for v in xyz) + ")"
+
+
 class SkillError(SctError):
     """A plan step no skill can do here; ``step`` is 1-based."""
 
@@ -49,7 +54,7 @@ class Waypoint:
     def __str__(self) -> str:
         if self.kind == "move":
             assert self.xyz is not None
-            return "move to (" + ", ".join(f"{v:.3f}" for v in self.xyz) + ")"
+            return f"move to {format_xyz(self.xyz)}"
         return f"{self.kind} {self.body}"
 
 
@@ -106,7 +111,7 @@ class _Step:
         raise SkillError(self.index, str(self.step), reason)
 
     def check_target(self, xyz: XYZ, reachable: Reachable | None) -> None:
-        where = "(" + ", ".join(f"{v:.3f}" for v in xyz) + ")"
+        where = format_xyz(xyz)
         space = self.scene.workspace
         if not space.contains(xyz):
             self.fail(f"the target {where} is outside the workspace {list(space.low)}..{list(space.high)}")

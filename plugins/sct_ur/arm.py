@@ -16,6 +16,8 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from sct_robot import format_xyz
+
 from . import urscript as ur
 from .errors import ConnectionLost, MotionTimeout, UrError
 from .kinematics import tcp_pose
@@ -34,9 +36,7 @@ def _distance(a: Sequence[float], b: Sequence[float]) -> float:
     return math.dist(tuple(a)[:3], tuple(b)[:3])
 
 
-def where(xyz: Sequence[float]) -> str:
-    """``(x, y, z)`` to the millimetre, for messages."""
-    return "(" + ", ".join(f"{v:.3f}" for v in xyz) + ")"
+where = format_xyz  # ``(x, y, z)`` to the millimetre, for messages
 
 
 class RegisterArm:

@@ -124,7 +124,7 @@ class _Trigger:
                 t = best.args[i]
                 if t in first_k:  # a variable repeated among the free positions
                     checks.append((k, None, first_k[t]))
-                    order.append((t, k))  # a placeholder keeps binding positions aligned
+                    order.append((t, k))  # a filler for the repeated slot keeps later binding positions aligned
                 else:
                     first_k[t] = k
                     checks.append((k, grounder.domain_of(t), -1))
