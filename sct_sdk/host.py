@@ -191,7 +191,10 @@ class Sct:
               **fields: Any) -> SearchResult:
         """Solve ``task`` with the named planner.  ``options`` (a ``SolveOptions``) or its fields
         as keywords (``optimal=True, timeout_s=10``); a name that is no field is an ``SctError``
-        listing the valid ones."""
+        listing the valid ones.  ``timeout_s`` and ``memory_limit_mb`` bound the whole run,
+        grounding included, and count from the start of an active ``sct_sdk.budget.Budget``
+        where there is one (``sct solve`` starts one before parsing); a limit ends the run as a
+        ``timeout`` / ``memory-limit`` result whose ``phase`` and message name where it was met."""
         from .planners import SolveOptions
 
         names = _solve_options()
@@ -202,7 +205,8 @@ class Sct:
         chosen = options if options is not None else SolveOptions()
         if fields:
             chosen = replace(chosen, **fields)
-        return self.planners.get(planner).solve(task, chosen)
+        component = self.planners.get(planner)
+        return _solve_within_budget(component, planner, task, chosen)
 
     def validate(self, task: Task, plan: Plan, validator: str = "sct") -> "ValidationResult":
         """Simulate ``plan`` on ``task`` and score it."""
@@ -221,6 +225,42 @@ class Sct:
 
         self.emit("start", name, info, total=total, data={"unit": unit} if unit else {})
         return ProgressTask(self, name, total)
+
+
+#: how much longer than usual ``sct_sdk.budget.backstops`` waits past the deadline in a planner
+#: that names no phases of its own (one that runs a subprocess, which it must stop and clean up)
+PLANNER_GRACE_S = 10.0
+
+
+def _solve_within_budget(component: "Planner", name: str, task: "Task", options: "SolveOptions") -> "SearchResult":
+    """Run ``component`` within the active budget (``sct solve``'s, which started before the
+    parsing), narrowed to ``options``' limits, or a budget of its own started now.
+
+    A planner without budgets of its own gets the time left as ``timeout_s``; a limit met
+    anywhere inside (``sct_sdk.budget.check``, a ``MemoryError``, the backstop timer) ends as
+    a ``timeout`` / ``memory-limit`` result naming the phase, also when the planner caught the
+    ``LimitExceeded`` and reported something else."""
+    from .budget import Budget, LimitExceeded, current, rss_mb
+    from .planners import SolveStatus, limit_result
+
+    outer = current()
+    if outer is None:
+        budget = Budget(options.timeout_s, options.memory_limit_mb, memory_baseline_mb=rss_mb())
+    else:
+        budget = outer.narrowed(options.timeout_s, options.memory_limit_mb)
+        left = budget.remaining()
+        if left is not None and (options.timeout_s is None or left < options.timeout_s):
+            options = replace(options, timeout_s=left)
+        if budget.memory_limit_mb != options.memory_limit_mb:
+            options = replace(options, memory_limit_mb=budget.memory_limit_mb)
+    try:
+        with budget.phase("planning", grace_s=PLANNER_GRACE_S):
+            result = component.solve(task, options)
+    except LimitExceeded as exc:
+        return limit_result(exc, name)
+    if budget.stopped is not None and result.status in (SolveStatus.ERROR, SolveStatus.UNSOLVABLE):
+        return limit_result(budget.stopped, name)  # the planner caught it (``except SctError``)
+    return result
 
 
 def _read(path: str | Path) -> str:

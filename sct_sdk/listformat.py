@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from typing import Iterable, Mapping
 
-from .model import Atom, Condition, Plan, Step
+from .model import ROOT_TYPE, And, Atom, Condition, Equals, Exists, Forall, Formula, Imply, Not, Or, Parameter, Plan, Step
 
 #: how objects are written: PDDL name -> list-format term (names not in it are written as they are)
 Names = Mapping[str, str]
@@ -77,10 +77,44 @@ def format_plan(plan: Plan | Iterable[Step], names: Names | None = None) -> str:
     return "[" + ", ".join(format_step(s, names) for s in plan) + "]"
 
 
+def format_formula(formula: Formula, names: Names | None = None) -> str:
+    """An ADL formula in list notation, its connective first: ``[on, a, b]``, ``[not, f]``,
+    ``[=, a, b]``, ``[and, f, ...]``, ``[or, f, ...]``, ``[imply, f, g]``, and the quantifiers
+    with their typed variables, ``[forall, [?o - ball], f]`` (an untyped variable is bare)."""
+    if isinstance(formula, Atom):
+        return format_atom(formula, names)
+    if isinstance(formula, Not):
+        return f"[not, {format_formula(formula.part, names)}]"
+    if isinstance(formula, Equals):
+        return f"[=, {_term(formula.left, names)}, {_term(formula.right, names)}]"
+    if isinstance(formula, (And, Or)):
+        head = "and" if isinstance(formula, And) else "or"
+        return "[" + ", ".join((head, *(format_formula(f, names) for f in formula.parts))) + "]"
+    if isinstance(formula, Imply):
+        return f"[imply, {format_formula(formula.condition, names)}, {format_formula(formula.then, names)}]"
+    if isinstance(formula, (Exists, Forall)):
+        head = "exists" if isinstance(formula, Exists) else "forall"
+        return f"[{head}, {format_parameters(formula.parameters)}, {format_formula(formula.body, names)}]"
+    raise TypeError(f"not a formula: {formula!r}")
+
+
+def format_parameters(parameters: Iterable[Parameter]) -> str:
+    """Typed variables as a quantifier lists them: ``[?o - ball, ?r]`` (an untyped one is bare)."""
+    return "[" + ", ".join(_typed_variable(p.name, p.type) for p in parameters) + "]"
+
+
+def _typed_variable(name: str, type_ref) -> str:
+    if type_ref == ROOT_TYPE:
+        return name
+    return f"{name} - " + (type_ref if isinstance(type_ref, str) else "[either, " + ", ".join(type_ref) + "]")
+
+
 def format_condition(condition: Condition, names: Names | None = None) -> str:
-    """A goal or precondition: atoms as in states, a negated literal as ``[not, [on, a, b]]``."""
+    """A goal or precondition: atoms as in states, a negated literal as ``[not, [on, a, b]]``,
+    and (ADL) every other conjunct as :func:`format_formula` writes it."""
     items = [format_atom(a, names) for a in condition.positive]
     items += [f"[not, {format_atom(a, names)}]" for a in condition.negative]
     items += [f"[=, {_term(x, names)}, {_term(y, names)}]" for x, y in condition.equal]
     items += [f"[not, [=, {_term(x, names)}, {_term(y, names)}]]" for x, y in condition.not_equal]
+    items += [format_formula(f, names) for f in condition.formulas]
     return "[" + ", ".join(items) + "]"

@@ -4,6 +4,13 @@ Everything here is immutable, hashable and free of heavy imports.  Terms are pla
 strings: a term that starts with ``?`` is a variable, anything else names an object
 or a constant.  Type names are lower-case strings; the root type is ``object``.
 A parameter type may be a tuple of names, meaning ``(either t1 t2 ...)``.
+
+Beyond STRIPS (ADL): a :class:`Condition` keeps its literal conjuncts in ``positive`` /
+``negative`` / ``equal`` / ``not_equal`` and every other conjunct (``or``, ``imply``,
+``exists``, ``forall``, a negated compound) as a :data:`Formula` in ``formulas``; an action's
+``(forall ... (when ...))`` effects are :class:`ConditionalEffect` s beside its plain
+``add``/``delete``; ``(:derived ...)`` rules are the domain's :class:`Axiom` s.  A STRIPS
+consumer that meets anything of this refuses it by asking :attr:`Domain.adl_features`.
 """
 
 from __future__ import annotations
@@ -56,25 +63,165 @@ class PredicateDef:
         return len(self.parameters)
 
 
+# --- formulas (ADL) ------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Equals:
+    """``(= x y)`` between two terms."""
+
+    left: str
+    right: str
+
+    def __str__(self) -> str:
+        return f"(= {self.left} {self.right})"
+
+
+@dataclass(frozen=True, slots=True)
+class Not:
+    """``(not f)``."""
+
+    part: "Formula"
+
+    def __str__(self) -> str:
+        return f"(not {self.part})"
+
+
+@dataclass(frozen=True, slots=True)
+class And:
+    """``(and f ...)``; the empty conjunction is true."""
+
+    parts: tuple["Formula", ...] = ()
+
+    def __str__(self) -> str:
+        return "(and " + " ".join(map(str, self.parts)) + ")" if self.parts else "(and)"
+
+
+@dataclass(frozen=True, slots=True)
+class Or:
+    """``(or f ...)``; the empty disjunction is false."""
+
+    parts: tuple["Formula", ...] = ()
+
+    def __str__(self) -> str:
+        return "(or " + " ".join(map(str, self.parts)) + ")" if self.parts else "(or)"
+
+
+@dataclass(frozen=True, slots=True)
+class Imply:
+    """``(imply a b)``."""
+
+    condition: "Formula"
+    then: "Formula"
+
+    def __str__(self) -> str:
+        return f"(imply {self.condition} {self.then})"
+
+
+def _typed_text(parameters: tuple["Parameter", ...]) -> str:
+    out = []
+    for p in parameters:
+        t = p.type if isinstance(p.type, str) else "(either " + " ".join(p.type) + ")"
+        out.append(p.name if t == ROOT_TYPE else f"{p.name} - {t}")
+    return " ".join(out)
+
+
+@dataclass(frozen=True, slots=True)
+class Exists:
+    """``(exists (?v - t ...) f)``: ``body`` holds for some objects of the variables' types."""
+
+    parameters: tuple["Parameter", ...]
+    body: "Formula"
+
+    def __str__(self) -> str:
+        return f"(exists ({_typed_text(self.parameters)}) {self.body})"
+
+
+@dataclass(frozen=True, slots=True)
+class Forall:
+    """``(forall (?v - t ...) f)``: ``body`` holds for all objects of the variables' types."""
+
+    parameters: tuple["Parameter", ...]
+    body: "Formula"
+
+    def __str__(self) -> str:
+        return f"(forall ({_typed_text(self.parameters)}) {self.body})"
+
+
+#: A first-order formula over atoms and term equalities.
+Formula = Union[Atom, Equals, Not, And, Or, Imply, Exists, Forall]
+
+
 @dataclass(frozen=True, slots=True)
 class Condition:
-    """A conjunction of literals: positive and negative atoms, (in)equalities of terms."""
+    """A conjunction: literals (positive and negative atoms, (in)equalities of terms) and, for
+    ADL, further conjuncts that are not literals (``formulas``)."""
 
     positive: tuple[Atom, ...] = ()
     negative: tuple[Atom, ...] = ()
     equal: tuple[tuple[str, str], ...] = ()
     not_equal: tuple[tuple[str, str], ...] = ()
+    #: conjuncts that are not literals: ``or``, ``imply``, ``exists``, ``forall``, negated compounds.
+    formulas: tuple[Formula, ...] = ()
 
     def __bool__(self) -> bool:
-        return bool(self.positive or self.negative or self.equal or self.not_equal)
+        return bool(self.positive or self.negative or self.equal or self.not_equal or self.formulas)
 
     def literals(self) -> list[str]:
-        """The literals in PDDL syntax, positives first."""
+        """The conjuncts in PDDL syntax: positives first, then negatives, (in)equalities and formulas."""
         out = [str(a) for a in self.positive]
         out += [f"(not {a})" for a in self.negative]
         out += [f"(= {x} {y})" for x, y in self.equal]
         out += [f"(not (= {x} {y}))" for x, y in self.not_equal]
+        out += [str(f) for f in self.formulas]
         return out
+
+    def conjuncts(self) -> list[Formula]:
+        """Every conjunct as a formula, in the order of :meth:`literals`."""
+        out: list[Formula] = list(self.positive)
+        out += [Not(a) for a in self.negative]
+        out += [Equals(x, y) for x, y in self.equal]
+        out += [Not(Equals(x, y)) for x, y in self.not_equal]
+        out += list(self.formulas)
+        return out
+
+    def formula(self) -> Formula:
+        """The whole condition as one formula (a single conjunct stands alone)."""
+        parts = self.conjuncts()
+        return parts[0] if len(parts) == 1 else And(tuple(parts))
+
+
+@dataclass(frozen=True, slots=True)
+class ConditionalEffect:
+    """``(forall (?v ...) (when <condition> <effect>))``: for every binding of ``parameters``
+    (over their types) under which ``condition`` holds in the state before the step, delete
+    ``delete`` and add ``add`` (with the action's parameters bound as well)."""
+
+    parameters: tuple["Parameter", ...] = ()
+    condition: Condition = Condition()
+    add: tuple[Atom, ...] = ()
+    delete: tuple[Atom, ...] = ()
+
+    def __str__(self) -> str:
+        literals = [str(a) for a in self.add] + [f"(not {a})" for a in self.delete]
+        body = literals[0] if len(literals) == 1 else "(and " + " ".join(literals) + ")"
+        if self.condition:
+            conds = self.condition.literals()
+            body = f"(when {conds[0] if len(conds) == 1 else '(and ' + ' '.join(conds) + ')'} {body})"
+        return f"(forall ({_typed_text(self.parameters)}) {body})" if self.parameters else body
+
+
+@dataclass(frozen=True, slots=True)
+class Axiom:
+    """A derived-predicate rule ``(:derived (p ?x ...) <body>)``: ``head`` holds in a state
+    where ``body`` holds for the head's variables (typed by ``parameters``)."""
+
+    head: Atom
+    parameters: tuple["Parameter", ...]
+    body: Condition
+
+    def __str__(self) -> str:
+        conds = self.body.literals()
+        body = conds[0] if len(conds) == 1 else "(and " + " ".join(conds) + ")"
+        return f"(:derived {self.head} {body})"
 
 
 #: An action's cost: a constant, or a numeric function term such as ``(road-length ?a ?b)``.
@@ -83,7 +230,8 @@ CostExpr = Union[float, Atom]
 
 @dataclass(frozen=True, slots=True)
 class ActionSchema:
-    """A lifted STRIPS action with typed parameters."""
+    """A lifted action with typed parameters: STRIPS, or ADL with formulas in its precondition
+    (``precondition.formulas``) and conditional or universal effects (``conditional``)."""
 
     name: str
     parameters: tuple[Parameter, ...]
@@ -92,10 +240,17 @@ class ActionSchema:
     delete: tuple[Atom, ...] = ()
     #: ``None`` when the domain has no action costs (every action then costs 1).
     cost: CostExpr | None = None
+    #: ``forall`` / ``when`` effects, applied beside ``add`` and ``delete``.
+    conditional: tuple[ConditionalEffect, ...] = ()
 
     @property
     def arity(self) -> int:
         return len(self.parameters)
+
+    @property
+    def is_strips(self) -> bool:
+        """True when the precondition is a conjunction of literals and every effect is plain."""
+        return not (self.precondition.formulas or self.conditional)
 
 
 @dataclass(frozen=True)
@@ -111,6 +266,25 @@ class Domain:
     predicates: Mapping[str, PredicateDef] = field(default_factory=dict)
     functions: Mapping[str, PredicateDef] = field(default_factory=dict)
     actions: Mapping[str, ActionSchema] = field(default_factory=dict)
+    #: derived-predicate rules; their head predicates are declared in ``predicates`` too.
+    axioms: tuple[Axiom, ...] = ()
+
+    @property
+    def derived(self) -> frozenset[str]:
+        """The derived predicates (heads of axioms): no action may change them."""
+        return frozenset(a.head.predicate for a in self.axioms)
+
+    @property
+    def adl_features(self) -> tuple[str, ...]:
+        """The constructs beyond STRIPS the domain uses, by name (empty for a STRIPS domain)."""
+        out = []
+        if any(a.precondition.formulas for a in self.actions.values()):
+            out.append("formula preconditions")
+        if any(a.conditional for a in self.actions.values()):
+            out.append("conditional effects")
+        if self.axioms:
+            out.append("derived predicates")
+        return tuple(out)
 
     def ancestors(self, type_name: str) -> tuple[str, ...]:
         """``type_name`` followed by its supertypes up to ``object``."""
@@ -204,6 +378,12 @@ class Task:
     def objects(self) -> dict[str, str]:
         """Every object and constant with its type."""
         return {**self.domain.constants, **self.problem.objects}
+
+    @property
+    def adl_features(self) -> tuple[str, ...]:
+        """The domain's :attr:`Domain.adl_features`, and ``formula goal`` for a goal with formulas."""
+        extra = ("formula goal",) if self.problem.goal.formulas else ()
+        return self.domain.adl_features + extra
 
     def atom_error(self, atom: Atom) -> str | None:
         """Why ``atom`` cannot be a fact of this task (an unknown predicate, the wrong number of

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Protocol, runtime_checkable
 
+from .budget import LimitExceeded
 from .model import Plan, State, Step, Task
 
 
@@ -69,10 +70,20 @@ class SearchResult:
     #: planner-specific figures (heuristic evaluations, grounding time, ...).
     stats: dict = field(default_factory=dict)
     message: str = ""
+    #: for a ``timeout`` or ``memory-limit``: the phase of the run the limit was met in
+    #: (``parsing``, ``grounding``, ``search``, or ``planning`` for a planner that names none)
+    phase: str | None = None
 
     @property
     def solved(self) -> bool:
         return self.status is SolveStatus.SOLVED
+
+
+def limit_result(exc: LimitExceeded, planner: str, **fields) -> SearchResult:
+    """The result of a run that ``exc`` stopped: its status, phase and message; ``time_s``
+    defaults to the seconds since the run's budget started."""
+    fields.setdefault("time_s", exc.elapsed_s)
+    return SearchResult(SolveStatus(exc.status), planner, message=str(exc), phase=exc.phase or None, **fields)
 
 
 @dataclass(frozen=True)
@@ -80,7 +91,10 @@ class SolveOptions:
     """What the caller asks of a planner."""
 
     optimal: bool = False
+    #: seconds for the whole run: grounding and search (and parsing, when the caller's
+    #: ``sct_sdk.budget.Budget`` started before it, as ``sct solve``'s does)
     timeout_s: float | None = 60.0
+    #: MiB of memory the run may add to the process (the whole process under ``sct solve``)
     memory_limit_mb: int | None = None
     trace: bool = False
     n_plans: int = 1

@@ -21,7 +21,16 @@ from typing import Callable
 
 from .errors import SctError
 from .files import write_json_atomic
-from .listformat import FINAL_PATTERN, REASON_PATTERN, format_condition, format_plan, format_state, paper_names
+from .listformat import (
+    FINAL_PATTERN,
+    REASON_PATTERN,
+    format_condition,
+    format_formula,
+    format_parameters,
+    format_plan,
+    format_state,
+    paper_names,
+)
 from .model import Domain, Plan, Task
 
 # --- evaluation (App. B) -----------------------------------------------------------------
@@ -111,22 +120,50 @@ def extract_reason(output: str) -> str | None:
 
 
 def describe_predicates(domain: Domain) -> str:
-    """The domain's predicates with their parameters, e.g. ``[on, ?x, ?y], [clear, ?x]``."""
-    return ", ".join(
-        "[" + ", ".join((p.name, *(q.name for q in p.parameters))) + "]" for p in domain.predicates.values()
-    )
+    """The domain's predicates with their parameters, e.g. ``[on, ?x, ?y], [clear, ?x]``; a
+    derived predicate (ADL) is followed by its rules, ``[clear, ?x] (derived: holds when ...)``."""
+    rules: dict[str, list[str]] = {}
+    for axiom in domain.axioms:
+        rules.setdefault(axiom.head.predicate, []).append(_rule_text(axiom))
+    out = []
+    for p in domain.predicates.values():
+        text = "[" + ", ".join((p.name, *(q.name for q in p.parameters))) + "]"
+        if p.name in rules:
+            text += " (derived: " + "; or ".join(rules[p.name]) + ")"
+        out.append(text)
+    return ", ".join(out)
+
+
+def _rule_text(axiom) -> str:
+    """One derived-predicate rule: ``[clear, ?x] holds when [...]``."""
+    body = axiom.body.conjuncts()
+    condition = format_formula(body[0]) if len(body) == 1 else format_condition(axiom.body)
+    return f"{format_formula(axiom.head)} holds when {condition}"
 
 
 def describe_actions(domain: Domain) -> str:
-    """Each action schema on one line: parameters, preconditions, add and delete effects."""
+    """Each action schema on one line: parameters, preconditions, add and delete effects; (ADL)
+    then each conditional effect, ``for all [?o - obj]: when [...] adds [...]; deletes [...]``."""
     lines = []
     for schema in domain.actions.values():
         head = "[" + ", ".join((schema.name, *(p.name for p in schema.parameters))) + "]"
-        lines.append(
+        line = (
             f"{head}: preconditions {format_condition(schema.precondition)}; "
             f"adds {format_state(schema.add)}; deletes {format_state(schema.delete)}"
         )
+        for effect in schema.conditional:
+            line += "; " + _conditional_text(effect)
+        lines.append(line)
     return "\n" + "\n".join(lines)
+
+
+def _conditional_text(effect) -> str:
+    text = ""
+    if effect.parameters:
+        text = f"for all {format_parameters(effect.parameters)}: "
+    if effect.condition:
+        text += f"when {format_condition(effect.condition)} "
+    return text + f"adds {format_state(effect.add)}; deletes {format_state(effect.delete)}"
 
 
 # --- filling the templates -------------------------------------------------------------------

@@ -16,8 +16,12 @@ settings.load_profile("explore" if os.environ.get("SCT_HYPOTHESIS") == "explore"
 
 # SCT_CACHE_DIR empty: tarski's verdicts on domains stay in memory (each test session, and each
 # child process, checks every domain again) and nothing is written under the user's ~/.cache.
+# OMP_NUM_THREADS=1: one torch thread per process (set before anything imports torch; child
+# processes inherit it).  The suite runs in pytest-xdist workers, one per core, and the tiny
+# models gain nothing from more threads; torch's threads on busy cores wait on each other and
+# ran some tests 50 times slower (a 300-token generation: 63 s instead of 0.7 s).
 for _var, _value in {"HF_HUB_OFFLINE": "1", "HF_HUB_DISABLE_TELEMETRY": "1", "LITELLM_LOCAL_MODEL_COST_MAP": "True",
-                     "SCT_CACHE_DIR": ""}.items():
+                     "SCT_CACHE_DIR": "", "OMP_NUM_THREADS": "1"}.items():
     os.environ.setdefault(_var, _value)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -68,3 +72,19 @@ def base_model(plan_data, tmp_path_factory):
     texts = [m["content"] for row in load_rows(plan_data) for m in row["messages"]]
     return str(build_tiny_model(tmp_path_factory.mktemp("base") / "base", texts, tokenizer="bpe", vocab_size=600,
                                 hidden_size=32, num_layers=1, num_heads=2, max_position_embeddings=1024))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """The default run spreads the tests over pytest-xdist workers (``--dist loadgroup``, see the
+    Makefile): each test goes to whichever worker is free, except that the tests of a module that
+    use one of its module-scoped fixtures (a served model, a trained run, a parsed corpus) are one
+    group, run by one worker, so that the fixture is built once.  Session-scoped fixtures are built
+    once per worker that needs them (``plan_data``, ``base_model``: seconds)."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        defs = (d for name in info.names_closure for d in info.name2fixturedefs.get(name, ()))
+        if any(d.scope == "module" for d in defs):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))

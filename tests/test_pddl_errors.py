@@ -155,23 +155,38 @@ def test_binary_junk_and_bad_utf8():
 
 
 # --- the supported fragment --------------------------------------------------------------------------
+@pytest.mark.parametrize("old, new", [
+    ("(and (clear ?y) (not", "(and (or (clear ?y) (clear ?x)) (not"),
+    ("(and (clear ?y) (not", "(and (forall (?z - block) (clear ?z)) (not"),
+    ("(and (clear ?y) (not", "(and (exists (?z - block) (clear ?z)) (not"),
+    ("(and (clear ?y) (not", "(and (imply (clear ?x) (clear ?y)) (not"),
+    ("(and (on ?x ?y)", "(and (when (clear ?x) (on ?x ?y))"),
+])
+def test_adl_constructs_are_read(old, new):
+    """Issue 15: or, forall, exists, imply and when are read (tests/test_pddl_adl.py has the details)."""
+    domain = parse_domain(DOMAIN.replace(old, new, 1), "d.pddl")
+    assert domain.adl_features
+
+
 @pytest.mark.parametrize("old, new, expected", [
-    ("(and (clear ?y) (not", "(and (or (clear ?y) (clear ?x)) (not",
-     "d.pddl:7:25: disjunction 'or' is not supported"),
-    ("(and (clear ?y) (not", "(and (forall (?z - block) (clear ?z)) (not", "d.pddl:7:25: quantifier 'forall' is not supported"),
-    ("(and (clear ?y) (not", "(and (exists (?z - block) (clear ?z)) (not", "d.pddl:7:25: quantifier 'exists' is not supported"),
-    ("(and (clear ?y) (not", "(and (imply (clear ?x) (clear ?y)) (not", "d.pddl:7:25: implication 'imply' is not supported"),
-    ("(and (on ?x ?y)", "(and (when (clear ?x) (on ?x ?y))", "d.pddl:8:19: conditional effect 'when' is not supported"),
     ("(:action stack", "(:durative-action stack", "d.pddl:5:3: durative actions (:durative-action) is not supported"),
+    ("(:action stack", "(:process stack", "d.pddl:5:3: processes (:process) is not supported"),
+    ("(:action stack", "(:event stack", "d.pddl:5:3: events (:event) is not supported"),
+    ("(and (clear ?y) (not", "(and (> (fuel) 1) (not", "d.pddl:7:25: numeric comparison '>' is not supported"),
+    ("(and (clear ?y) (not", "(and (= (fuel) 1) (not", "d.pddl:7:24: numeric comparison '=' is not supported"),
 ])
 def test_constructs_outside_the_fragment_are_refused(old, new, expected):
-    message = domain_error(DOMAIN.replace(old, new, 1), UnsupportedPDDLError)
+    text = DOMAIN.replace(old, new, 1)
+    if "fuel" in new:  # one line more
+        text = text.replace("(handempty))\n", "(handempty))\n  (:functions (fuel) - number)\n")
+        expected = expected.replace("d.pddl:7:", "d.pddl:8:")
+    message = domain_error(text, UnsupportedPDDLError)
     assert message.startswith(expected + " (supported: STRIPS, typing")
 
 
-def test_derived_predicates_and_numeric_fluents_are_refused():
-    derived = DOMAIN[:-2] + "\n  (:derived (handempty) (clear ?x)))\n"
-    assert domain_error(derived, UnsupportedPDDLError).startswith("d.pddl:9:3: derived predicates (:derived) is not supported")
+def test_derived_predicates_are_read_and_numeric_fluents_refused():
+    derived = DOMAIN[:-2] + "\n  (:derived (handempty) (not (exists (?x - block) (on ?x ?x)))))\n"
+    assert parse_domain(derived, "d.pddl").derived == {"handempty"}
     fluent = DOMAIN.replace("(handempty))\n", "(handempty))\n  (:functions (fuel) - number)\n").replace(
         "(not (clear ?y)))", "(not (clear ?y)) (decrease (fuel) 1))")
     assert domain_error(fluent, UnsupportedPDDLError).startswith("d.pddl:9:47: numeric effect 'decrease' is not supported")

@@ -172,7 +172,9 @@ def test_memory_limit_is_honoured(sct):
     assert sct.solve(task, "gbfs", timeout_s=60).solved  # solvable, given the memory
     result = sct.solve(task, "gbfs", memory_limit_mb=1, timeout_s=30)
     assert result.status is SolveStatus.MEMORY and result.plan is None
-    assert "memory limit" in result.message and result.expanded > 0
+    assert result.message.startswith(f"memory limit of 1 MB during {result.phase} (")
+    assert result.phase in ("grounding", "search")  # the run's memory, or the search's stored nodes
+    assert result.phase == "grounding" or result.expanded > 0
 
 
 def test_deterministic_across_runs_and_hash_seeds(sct):

@@ -68,6 +68,7 @@ def solve_result_dict(result: SearchResult) -> dict:
         "expanded": result.expanded,
         "planner": result.planner,
         "message": result.message,
+        "phase": result.phase,
     }
 
 
@@ -76,23 +77,52 @@ def solve_result_dict(result: SearchResult) -> dict:
 @click.argument("problem", type=click.Path(dir_okay=False))
 @click.option("--planner", default="gbfs", show_default=True, help="Planner name (see `sct plugins`).")
 @click.option("--optimal", is_flag=True, help="Ask for a plan of minimal cost.")
-@click.option("--timeout", "timeout_s", type=float, default=60.0, show_default=True, help="Seconds.")
-@click.option("--memory-limit", "memory_limit_mb", type=int, default=None, help="Megabytes.")
-@click.option("--json", "as_json", is_flag=True, help="Print JSON (status, plan, length, time_s, expanded).")
+@click.option("--timeout", "timeout_s", type=float, default=60.0, show_default=True,
+              help="Seconds for the whole run: parsing, grounding and search.")
+@click.option("--memory-limit", "memory_limit_mb", type=int, default=None,
+              help="Megabytes of resident memory for the whole process.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print JSON (status, plan, length, time_s, expanded, message, phase).")
 def solve_command(domain, problem, planner, optimal, timeout_s, memory_limit_mb, as_json) -> None:
     """Solve a PDDL problem; print the plan in IPC format.
 
+    The limits hold for the whole run, parsing and grounding included; past one the run
+    stops with a line naming the phase (``time limit during grounding after 30.0 s``).
+
     Exit status: 0 solved, 1 proven unsolvable, 3 time or memory limit, 2 bad input.
     """
+    from sct_sdk.budget import Budget, LimitExceeded, backstops
+    from sct_sdk.planners import limit_result
+
     sct = _sct()
-    task = sct.load_task(domain, problem)
-    result = sct.solve(task, planner=planner, optimal=optimal, timeout_s=timeout_s, memory_limit_mb=memory_limit_mb)
+    sct.planners.get(planner)  # an unknown name is bad input, before any time counts
+    budget = Budget(timeout_s, memory_limit_mb)
+    try:
+        with budget.activate(), backstops(budget):
+            try:
+                with budget.phase("parsing"):
+                    task = sct.load_task(domain, problem)
+                result = sct.solve(task, planner=planner, optimal=optimal, timeout_s=timeout_s,
+                                   memory_limit_mb=memory_limit_mb)
+            except LimitExceeded:
+                raise
+            except (SctError, MemoryError):
+                if budget.stopped is None:
+                    raise
+                raise budget.stopped.copy() from None  # a limit met in code that wrapped it (a parser)
+    except LimitExceeded as exc:
+        result = limit_result(exc, planner)
+    except MemoryError:  # between phases
+        phase = budget.phase_name or budget.last_phase
+        result = limit_result(LimitExceeded("memory-limit", phase, budget.elapsed(), limit_mb=memory_limit_mb), planner)
     if as_json:
         _emit_json(solve_result_dict(result))
     elif result.solved:
         for step in result.plan:
             click.echo(str(step))
         click.echo(f"; cost = {result.cost:g} ({len(result.plan)} steps, {result.expanded} expanded, {result.time_s:.3f} s)")
+    elif result.status.value in ("timeout", "memory-limit"):
+        click.echo(f"sct solve: {result.message or result.status.value}", err=True)
     else:
         click.echo(f"{result.status.value}: {result.message or 'no plan found'}", err=True)
     if result.status.value == "error" and not as_json:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Iterable
 
 from sct_sdk.errors import SctError
-from sct_sdk.model import Atom, State, Step, Task
+from sct_sdk.model import Atom, ConditionalEffect, Formula, State, Step, Task
 from sct_sdk.planners import SearchTrace, TraceStep
 
 if TYPE_CHECKING:
@@ -15,13 +15,28 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class GroundStep:
-    """A step with its schema bound to the step's arguments."""
+    """A step with its schema bound to the step's arguments.
+
+    ``pre``/``neg``/``add``/``delete`` are the schema's literals; an ADL schema also has
+    precondition ``formulas`` and ``conditional`` effects (bound to the step's arguments, their
+    own variables free).  :meth:`applicable`, :meth:`unsatisfied` and :meth:`apply` are the
+    STRIPS semantics of the literals alone: for a step that is not :attr:`is_strips` (or a
+    domain with derived predicates) use :class:`~sct_cot.dynamics.Dynamics`.
+    """
 
     step: Step
     pre: tuple[Atom, ...]  # positive preconditions, schema order
     neg: tuple[Atom, ...]  # negative preconditions
     add: tuple[Atom, ...]
     delete: tuple[Atom, ...]
+    #: (ADL) the precondition's conjuncts that are not literals, ground in the step's arguments.
+    formulas: tuple[Formula, ...] = ()
+    #: (ADL) the schema's conditional effects with the step's arguments bound.
+    conditional: tuple[ConditionalEffect, ...] = ()
+
+    @property
+    def is_strips(self) -> bool:
+        return not (self.formulas or self.conditional)
 
     def applicable(self, state: State) -> bool:
         return all(a in state for a in self.pre) and not any(a in state for a in self.neg)
@@ -50,9 +65,15 @@ def ground(task: Task, step: Step) -> GroundStep:
     args = tuple(a.lower() for a in step.args)
     binding = {p.name: a for p, a in zip(schema.parameters, args)}
     bind = lambda atoms: tuple(dict.fromkeys(a.substitute(binding) for a in atoms))  # noqa: E731
+    formulas = conditional = ()
+    if not schema.is_strips:
+        from .formulas import bind_effect, substitute
+
+        formulas = tuple(substitute(f, binding) for f in schema.precondition.formulas)
+        conditional = tuple(bind_effect(e, binding) for e in schema.conditional)
     return GroundStep(
         Step(schema.name, args), bind(schema.precondition.positive), bind(schema.precondition.negative),
-        bind(schema.add), bind(schema.delete),
+        bind(schema.add), bind(schema.delete), formulas, conditional,
     )
 
 

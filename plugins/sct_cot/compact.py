@@ -7,7 +7,8 @@ One line per step::
 
 then ``0 goals left`` and ``<FINAL>plan</FINAL>``.  *State*: the facts the action needs, as they
 hold before it (less type-like facts, as in the ``compact`` prompt); *action*; *effect*: what it
-adds and deletes; *goal distance*: the goal facts not yet true.  Objects are written as in the
+adds and deletes (ADL: as its conditional effects fired); *goal distance*: the goal facts (and
+goal formulas) not yet true.  Objects are written as in the
 prompt (the paper's integers where they are unambiguous).
 """
 
@@ -15,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sct_sdk.listformat import format_plan, format_state, format_step
+from sct_sdk.listformat import format_formula, format_plan, format_state, format_step
 from sct_sdk.model import Plan, State, Task
 from sct_sdk.planners import SearchTrace
 from sct_sdk.prompts import task_names
@@ -33,13 +34,19 @@ class CompactCotWriter:
         story = PlanStory.of(task, plan, trace)
         names = task_names(task)
         goal = task.problem.goal
+        left = (lambda state: _left(goal.positive, goal.negative, state)) if story.is_strips else story.goals_left
         lines = []
         for t, step in enumerate(story.steps):
             needs = [a for a in step.pre if a.predicate in story.fluent_predicates or len(a.args) != 1]
-            lines.append(f"{_left(goal.positive, goal.negative, story.states[t])} goals left; "
-                         f"{format_step(step.step, names)} needs {format_state(needs, names)} "
-                         f"adds {format_state(step.add, names)} deletes {format_state(step.delete, names)}")
-        lines.append(f"{_left(goal.positive, goal.negative, story.states[-1])} goals left")
+            needs_text = format_state(needs, names)
+            if step.formulas:  # ADL: the formula conjuncts after the atoms
+                needs_text = needs_text[:-1] + (", " if needs else "") + ", ".join(
+                    format_formula(f, names) for f in step.formulas) + "]"
+            add, delete = story.effects_of(t)  # ADL: the conditional effects that fired
+            lines.append(f"{left(story.states[t])} goals left; "
+                         f"{format_step(step.step, names)} needs {needs_text} "
+                         f"adds {format_state(add, names)} deletes {format_state(delete, names)}")
+        lines.append(f"{left(story.states[-1])} goals left")
         return "\n".join(lines) + f"\n<FINAL>{format_plan(plan, names)}</FINAL>"
 
 

@@ -49,7 +49,7 @@ def template_setting(task: Task, seed: int = 0) -> str:
     """One of the built-in phrasings, chosen by ``seed`` and the problem."""
     template = problem_rng(task, seed, "setting").choice(SETTING_TEMPLATES)
     goal = task.problem.goal
-    goal_size = len(goal.positive) + len(goal.negative) + len(goal.equal) + len(goal.not_equal)
+    goal_size = len(goal.positive) + len(goal.negative) + len(goal.equal) + len(goal.not_equal) + len(goal.formulas)
     return template.format(domain=task.domain.name, n=len(task.objects), objects=_objects(task),
                            actions=join(task.domain.actions), g=goal_size)
 

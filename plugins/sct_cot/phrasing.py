@@ -44,6 +44,11 @@ PHRASES: dict[str, tuple[str, ...]] = {
         "step {step} establishes {atom}",
         "{atom} becomes true at step {step}",
     ),
+    "milestone_negative": (
+        "{atom} is made false at step {step}",
+        "step {step} removes {atom}",
+        "{atom} becomes false at step {step}",
+    ),
     "step_head": (
         "Step {step}: {action}.",
         "Step {step} -> {action}.",
@@ -111,6 +116,21 @@ PHRASES: dict[str, tuple[str, ...]] = {
         "Also, as required, none of {atoms} holds.",
         "The negative preconditions are met: none of {atoms} is true.",
     ),
+    "check_formulas": (
+        "The other conditions hold as well: {formulas}.",
+        "Its remaining preconditions are satisfied too: {formulas}.",
+        "The conditions {formulas} are also met in the current state.",
+    ),
+    "effects_conditional": (
+        "Effects in this state, conditional ones included: it adds {add} and deletes {delete}.",
+        "With the conditional effects that apply here, it adds {add} and removes {delete}.",
+        "Applying it here (its conditional effects as they fire in this state) adds {add}; it deletes {delete}.",
+    ),
+    "derived_changes": (
+        "As a consequence, {changes}.",
+        "The derived facts follow: {changes}.",
+        "In consequence, {changes}.",
+    ),
     "effects": (
         "Effects: it adds {add} and deletes {delete}.",
         "It adds {add} and removes {delete}.",
@@ -155,6 +175,11 @@ PHRASES: dict[str, tuple[str, ...]] = {
         "{action} is not needed: what it adds, {atoms}, serves no later step or goal, so it only lengthens the plan.",
         "{action} makes no progress: the plan never uses {atoms} toward the goal.",
         "{action} does not lead toward the goal; {atoms} would be wasted effort.",
+    ),
+    "alt_misses_goal": (
+        "{action} would let the rest of the plan run but end short of the goal: {atoms} would not hold.",
+        "after {action}, the plan still executes, yet the goal {atoms} is not reached at the end.",
+        "{action} changes what the later steps achieve: the plan would finish without {atoms}.",
     ),
     "alt_premature": (
         "The plan does take {action} later, at step {step}, once the preparation is done.",
@@ -204,9 +229,18 @@ def problem_rng(task: Task, seed: int, salt: str = "") -> random.Random:
     problem = task.problem
     key = "\n".join((
         task.domain.name, problem.name, str(sorted(problem.objects.items())),
-        str(sorted(problem.init)), str(problem.goal), str(seed), salt,
+        str(sorted(problem.init)), _goal_key(problem.goal), str(seed), salt,
     ))
     return random.Random(int.from_bytes(hashlib.sha256(key.encode()).digest()[:8], "big"))
+
+
+def _goal_key(goal) -> str:
+    """The goal as the generator's key names it: the text a goal had before conditions gained
+    ``formulas`` (so STRIPS problems keep their phrasings), the full text for an ADL goal."""
+    if goal.formulas:
+        return str(goal)
+    return (f"Condition(positive={goal.positive!r}, negative={goal.negative!r}, equal={goal.equal!r}, "
+            f"not_equal={goal.not_equal!r})")
 
 
 class Phrasebook:

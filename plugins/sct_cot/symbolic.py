@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sct_sdk.model import Plan, Task
+from sct_sdk.model import Atom, Plan, Task
 from sct_sdk.planners import SearchTrace
 from sct_sdk.listformat import format_condition, format_plan, format_state, format_step
 
@@ -51,8 +51,7 @@ class SymbolicCotWriter:
     # --- sections ------------------------------------------------------------------------
     def _overview(self, story: PlanStory, book: Phrasebook) -> str:
         goal, init = story.goal, story.states[0]
-        holding = [a for a in goal.positive if a in init] + [a for a in goal.negative if a not in init]
-        missing = [a for a in goal.positive if a not in init] + [a for a in goal.negative if a in init]
+        holding, missing = story.goal_items(init)
         lines = [f"Initial state: {format_state(story.fluents(init))}."]
         if story.static_facts:
             lines.append(book.say("statics", atoms=atoms(sorted(story.static_facts))))
@@ -63,7 +62,8 @@ class SymbolicCotWriter:
             lines.append(book.say("goal_none_hold"))
         else:
             lines.append(book.say("goal_all_hold"))
-        milestones = [book.phrase("milestone", atom=atoms([k.atom]), step=k.producer + 1)
+        milestones = [book.phrase("milestone_negative" if k.negated else "milestone", atom=atoms([k.atom]),
+                                  step=k.producer + 1)
                       for k in story.links if k.consumer is None]
         summary = (join(milestones) + ".") if milestones else ""
         n = len(story.steps)
@@ -110,7 +110,15 @@ class SymbolicCotWriter:
         out = [book.say("check_pre", atoms=atoms(step.pre)) if step.pre else book.say("check_pre_none")]
         if step.neg:
             out.append(book.say("check_neg", atoms=atoms(step.neg)))
-        out.append(book.say("effects", add=atoms(step.add), delete=atoms(step.delete)))
+        if step.formulas:
+            out.append(book.say("check_formulas", formulas=atoms(step.formulas)))
+        add, delete = story.effects_of(t)
+        out.append(book.say("effects_conditional" if step.conditional else "effects", add=atoms(add), delete=atoms(delete)))
+        gained, lost = story.derived_changes(t) if story.task.domain.axioms else ([], [])
+        changes = [f"{atoms(gained)} now {_verb(gained, 'holds', 'hold')}"] if gained else []
+        changes += [f"{atoms(lost)} no longer {_verb(lost, 'holds', 'hold')}"] if lost else []
+        if changes:
+            out.append(book.say("derived_changes", changes=join(changes)))
         if self.show_states:
             out.append(book.say("new_state", state=format_state(story.fluents(story.states[t + 1]))))
         return out
@@ -124,7 +132,7 @@ class SymbolicCotWriter:
         if len(others) > LISTED_ALTERNATIVES:
             names.append(f"{len(others) - LISTED_ALTERNATIVES} more")
         chosen = sorted(book.rng.sample(range(len(others)), min(self.max_alternatives, len(others))))
-        verdicts = [judge(others[i], t, story.steps, story.states, story.goal) for i in chosen]
+        verdicts = [judge(others[i], t, story.steps, story.states, story.goal, story.dynamics) for i in chosen]
         lines = [book.say("alternatives_intro", actions=join(names))]
         lines += ["- " + _verdict_text(v, story, book) for v in verdicts]
         return lines, verdicts
@@ -133,7 +141,7 @@ class SymbolicCotWriter:
         chosen = format_step(story.steps[t].step)
         dead_ends = story.dead_ends_at(t)
         if dead_ends:
-            here = story.states[t]
+            here = story.basic(story.states[t])  # a trace's states have no derived atoms
             out = [book.say("dead_end", action=format_step(d.action), gained=atoms(sorted(d.state - here)),
                             lost=atoms(sorted(here - d.state)), reason=d.reason, step=t + 1, chosen=chosen)
                    for d in dead_ends[: self.max_dead_ends]]
@@ -141,7 +149,7 @@ class SymbolicCotWriter:
             if more > 0:
                 out.append(f"({more} more {_plural(more, 'dead end')} met at this decision.)")
             return out
-        breaking = [v for v in verdicts if v.kind is VerdictKind.BREAKS]
+        breaking = [v for v in verdicts if v.kind is VerdictKind.BREAKS and _caused(v, story, t)]
         if not breaking or story.loop_of(t):  # no "right choice" to defend inside a detour
             return []
         # a violation further down the plan shows the trace-back best
@@ -169,12 +177,29 @@ def _verdict_text(verdict: Verdict, story: PlanStory, book: Phrasebook) -> str:
         text = book.say("alt_breaks_negative" if verdict.negated else "alt_breaks", action=action,
                         step=verdict.step + 1, blocked=format_step(story.steps[verdict.step].step),
                         atoms=atoms(verdict.atoms))
+    elif kind is VerdictKind.MISSES_GOAL:
+        text = book.say("alt_misses_goal", action=action, atoms=atoms(verdict.atoms))
     else:
         kind_phrase = "alt_undoes_goal" if kind is VerdictKind.UNDOES_GOAL else "alt_redundant"
         text = book.say(kind_phrase, action=action, atoms=atoms(verdict.atoms))
     if verdict.later_in_plan is not None and kind is not VerdictKind.REVERSES:
         text += " " + book.say("alt_premature", action=action, step=verdict.later_in_plan + 1)
     return text
+
+
+def _caused(verdict: Verdict, story: PlanStory, t: int) -> bool:
+    """True when the atoms a broken step misses are effects of the alternative itself (it deletes
+    what is missing, or adds what is forbidden), so the counterfactual can blame it; always so in
+    STRIPS, not when a later conditional effect or a derived atom or formula is what changed."""
+    if story.is_strips:
+        return True
+    add, delete = story.effects_of_alternative(verdict.action, t)
+    pool = add if verdict.negated else delete
+    return all(isinstance(a, Atom) and a in pool for a in verdict.atoms)
+
+
+def _verb(items: list, singular: str, plural: str) -> str:
+    return singular if len(items) == 1 else plural
 
 
 def _plural(n: int, word: str, plural: str | None = None) -> str:

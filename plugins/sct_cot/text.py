@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Iterable
 
-from sct_sdk.model import Atom
-from sct_sdk.listformat import format_atom
+from sct_sdk.model import Formula
+from sct_sdk.listformat import format_formula
 
 
 def join(items: Iterable[str]) -> str:
@@ -16,6 +16,6 @@ def join(items: Iterable[str]) -> str:
     return ", ".join(items[:-1]) + " and " + items[-1]
 
 
-def atoms(items: Iterable[Atom]) -> str:
-    """Atoms in list notation, joined for prose, in the given order."""
-    return join(format_atom(a) for a in items) or "nothing"
+def atoms(items: Iterable[Formula]) -> str:
+    """Atoms (and ADL formulas) in list notation, joined for prose, in the given order."""
+    return join(format_formula(a) for a in items) or "nothing"

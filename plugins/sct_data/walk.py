@@ -9,6 +9,10 @@ the goal is a subset of that state's fluent atoms: the atoms the walk made true
 is reachable; the optimal length is then certified by an optimal planner (A* with LM-cut),
 so a task's length bucket is exact.  The walk length adapts until the optimum is near the
 target length.
+
+ADL domains walk through the grounded task's ``apply`` (conditional effects, derived atoms
+recomputed); goals and initial states hold no derived atoms.  A seed problem's goal may be a
+formula: sampled goals are the walk's atoms all the same.
 """
 
 from __future__ import annotations
@@ -74,7 +78,8 @@ class RandomWalkFamily:
             if not successors.applicable(compiled.init):
                 raise SctError(f"domain '{self.domain.name}': no action is applicable in the initial state of "
                                f"problem '{problem.name}', so no problem can be sampled from it")
-            untracked = frozenset(problem.init) - compiled.fluents(compiled.init)
+            untracked = frozenset(problem.init) - compiled.fluents(compiled.init & ~compiled.derived_mask)
+            untracked = frozenset(a for a in untracked if a.predicate not in self.domain.derived)
             self._cache[i] = _Seed(problem, compiled, successors, untracked)
         return self._cache[i]
 
@@ -115,6 +120,10 @@ class RandomWalkFamily:
 
     def _problem(self, seed: _Seed, start: int, end: int) -> Problem | None:
         compiled = seed.compiled
+        # derived atoms (ADL) are neither stated in an initial state nor asked for by a goal: they
+        # follow from the others (and the grounder's own, named '@...', belong to no problem)
+        basic = ~compiled.derived_mask
+        start, end = start & basic, end & basic
         goal = compiled.fluents(end) if self.goal == "complete" else compiled.fluents(end & ~start)
         if not goal or (end & ~start) == 0:
             return None  # the walk made nothing new true: the goal would hold initially

@@ -6,6 +6,11 @@ lockstep.  In each reached state the set of successor states other than the stat
 difference is reported with the state and a successor only one of them has.  Exploration
 stops after ``max_states`` reference states; the comparison is then partial (``complete``
 is false).
+
+States are compared as atoms: the fluents, static facts and, in an ADL domain, the atoms of
+the domain's derived predicates (so a candidate that derives ``clear`` behaves like a
+reference that keeps it as a fluent); successors are the grounded task's ``apply``
+(conditional effects, derived atoms recomputed).
 """
 
 from __future__ import annotations
@@ -32,9 +37,14 @@ class _Explorer:
         self.compiled = compile_task(task)
         self.successors = SuccessorGenerator(self.compiled)
         self.keep = keep
+        #: the domain's derived predicates (ADL): their atoms are part of a state as seen here
+        #: (the grounder's own derived atoms, named '@...', are not)
+        self.derived = task.domain.derived
 
     def atoms(self, bits: int) -> frozenset[Atom]:
         state = self.compiled.to_state(bits)
+        if self.derived:
+            state |= {a for a in self.compiled.derived_atoms(bits) if a.predicate in self.derived}
         if self.keep is None:
             return state
         return frozenset(a for a in state if a.predicate in self.keep)

@@ -9,6 +9,10 @@ the domain (the validator's verdict and unsatisfied literals are the trace); aft
 the simulated state and the next observed state must agree on the *compared* predicates, those
 the domain declares and the input observes.  Predicates only the domain declares are latent:
 they start false and are never compared.
+
+Derived predicates (ADL ``:derived`` rules) are computed from the other atoms in every state,
+the initial one included, and compared like the others when the input observes them: a rule
+that derives what is not observed (or misses what is) fails the replay.
 """
 
 from __future__ import annotations
@@ -130,18 +134,26 @@ class DomainChecker:
             return CheckError("replay", demo.name, f"demonstration '{demo.name}': {exc}", shown)
         n = len(demo.actions)
         compared = [p for p in domain.predicates if p in self.source.vocabulary]
-        for i in range(result.executed):
-            predicted = restrict(result.states[i + 1], compared)
-            observed = restrict(demo.states[i + 1], compared)
-            if predicted != observed:
-                parts = []
-                if predicted - observed:
-                    parts.append(f"makes true {_atoms(predicted - observed)}, which is not observed")
-                if observed - predicted:
-                    parts.append(f"misses the observed {_atoms(observed - predicted)}")
-                message = (f"demonstration '{demo.name}' does not replay: after step {i + 1} of {n}, "
-                           f"{demo.actions[i]}, the domain {' and '.join(parts)}")
-                return CheckError("replay", demo.name, message, shown)
+        # the validator's states hold the basic atoms; derived ones (ADL) are computed to compare them
+        complete = _with_derived(task)
+        try:
+            if domain.derived:
+                derived = [p for p in compared if p in domain.derived]
+                predicted = restrict(complete(result.states[0]), derived)
+                observed = restrict(demo.states[0], derived)
+                if predicted != observed:
+                    message = (f"demonstration '{demo.name}' does not replay: the domain's derived-predicate rules "
+                               f"do not give the observed initial state: the domain {_difference(predicted, observed)}")
+                    return CheckError("replay", demo.name, message, shown)
+            for i in range(result.executed):
+                predicted = restrict(complete(result.states[i + 1]), compared)
+                observed = restrict(demo.states[i + 1], compared)
+                if predicted != observed:
+                    message = (f"demonstration '{demo.name}' does not replay: after step {i + 1} of {n}, "
+                               f"{demo.actions[i]}, the domain {_difference(predicted, observed)}")
+                    return CheckError("replay", demo.name, message, shown)
+        except SctError as exc:  # e.g. derived predicates that depend on their own negation
+            return CheckError("replay", demo.name, f"demonstration '{demo.name}': {exc}", shown)
         failure = result.first_failure
         if failure is not None:
             before = _atoms(result.states[failure.index])
@@ -196,3 +208,23 @@ class DomainChecker:
 
 def _atoms(atoms) -> str:
     return " ".join(str(a) for a in sorted(atoms))
+
+
+def _difference(predicted, observed) -> str:
+    parts = []
+    if predicted - observed:
+        parts.append(f"makes true {_atoms(predicted - observed)}, which is not observed")
+    if observed - predicted:
+        parts.append(f"misses the observed {_atoms(observed - predicted)}")
+    return " and ".join(parts)
+
+
+def _with_derived(task: Task):
+    """``state -> state`` with the derived atoms of ``task``'s domain added (the identity
+    for a domain without ``:derived`` rules)."""
+    if not task.domain.axioms:
+        return lambda state: state
+    from sct_sdk.formulas import ObjectIndex, derive
+
+    objects_of = ObjectIndex.of(task)
+    return lambda state: derive(state, task.domain, objects_of)

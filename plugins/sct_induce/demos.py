@@ -222,15 +222,23 @@ def _parts(item: Any) -> list[str] | None:
 
 def record_demonstration(sct: "Sct", task: "Task", plan: "Plan", name: str, typed: bool = True) -> dict:
     """A demonstration (JSON form) of ``plan`` executed in a known ``task``: the observed
-    states are the validator's, every predicate observed; raises ``InputError`` if a step fails."""
+    states are the validator's, every predicate observed (derived ones of an ADL domain too:
+    the validator's states hold the basic atoms, the derived ones are computed here); raises
+    ``InputError`` if a step fails."""
     result = sct.validate(task, plan)
     if not result.valid:
         raise InputError(f"cannot record '{name}': {result.first_failure.reason}")
     objects = task.objects
+    states = list(result.states)
+    if task.domain.axioms:
+        from sct_sdk.formulas import ObjectIndex, derive
+
+        objects_of = ObjectIndex.of(task)
+        states = [derive(state, task.domain, objects_of) for state in states]
     return {
         "name": name,
         "objects": {o: t for o, t in sorted(objects.items())} if typed else sorted(objects),
         "steps": [{"state": [[a.predicate, *a.args] for a in sorted(state)], "action": step.as_list()}
-                  for state, step in zip(result.states, plan.steps)],
-        "final_state": [[a.predicate, *a.args] for a in sorted(result.states[-1])],
+                  for state, step in zip(states, plan.steps)],
+        "final_state": [[a.predicate, *a.args] for a in sorted(states[-1])],
     }

@@ -3,7 +3,8 @@
 Rules (``docs/induction.md``):
 
 - Initial state: the observed atoms whose predicate the domain declares; predicates the
-  domain declares but the input never observes start false.
+  domain declares but the input never observes start false.  Atoms of a derived predicate
+  (ADL ``:derived``) are left out: the domain's rules compute them (and replay compares them).
 - Goal: every goal atom must use a declared predicate with the declared arity.
 - Object types: an untyped domain takes every object as ``object``.  A typed domain must
   declare the type the input gives an object; an object the input leaves untyped gets the
@@ -32,9 +33,12 @@ def is_typed(domain: Domain) -> bool:
 def build_problem(domain: Domain, spec: TestProblem, actions: Iterable[Step] = ()) -> Problem:
     """The ``Problem`` of ``domain`` for ``spec``; ``actions`` (the demonstrated ones) type untyped objects."""
     objects = _typed_objects(domain, spec, tuple(actions))
-    init = frozenset(a for a in spec.init if a.predicate in domain.predicates)
-    for atom in init:
-        _check_arity(domain, atom, "observed atom")
+    derived = domain.derived
+    for atom in spec.init:
+        if atom.predicate in domain.predicates:
+            _check_arity(domain, atom, "observed atom")
+    # a derived predicate's atoms follow from the others: they are computed, never stated
+    init = frozenset(a for a in spec.init if a.predicate in domain.predicates and a.predicate not in derived)
     for atom in spec.goal + spec.goal_negative:
         if atom.predicate not in domain.predicates:
             raise Mismatch(f"goal atom {atom} of '{spec.name}' uses the predicate '{atom.predicate}', "

@@ -17,7 +17,9 @@ def parse_domain(text: str | bytes, filename: str = "<string>", check_with_tarsk
 
     Raises ``PDDLError`` (``file:line:col: what``) for anything wrong and
     ``UnsupportedPDDLError`` for constructs outside STRIPS + typing, negative preconditions,
-    equality and action costs.  With ``check_with_tarski`` tarski must read the result too.
+    equality, action costs and ADL (and/or/not/imply/exists/forall conditions, forall/when
+    effects, derived predicates): numeric fluents, durative actions, constraints, processes and
+    events.  With ``check_with_tarski`` tarski must read the result too (``tarski_check``).
     """
     form, src = read_define(text, filename, "domain")
     domain = domain_reader.read_domain(form, src)

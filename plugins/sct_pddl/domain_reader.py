@@ -2,20 +2,29 @@
 
 Normalises what tarski would refuse although it is fine (sections out of order, a missing
 ``:precondition``, undeclared requirements, a type declared twice, ``object`` listed as a
-type) and refuses, with ``file:line:col``, what is wrong or outside the supported fragment.
+type) and refuses, with ``file:line:col``, what is wrong or outside the supported fragment
+(``syntax``: STRIPS, typing, negative literals, equality, action costs and ADL).
+
+``(:derived (p ?x - t ...) <condition>)`` sections become ``Axiom`` s: ``p`` must be declared in
+``:predicates`` with as many parameters; a head variable without a type takes the declared
+one, a typed one must fit it; the body may use the head's variables (and quantify others).
+No action effect may change a derived predicate.  The requirements are computed from the
+constructs used (``requirements.needed``), whatever the domain declares (``:adl``, ...).
 """
 
 from __future__ import annotations
 
-from sct_sdk.model import ROOT_TYPE, ActionSchema, Condition, Domain, Parameter, PredicateDef
+from dataclasses import replace
+
+from sct_sdk.model import ROOT_TYPE, ActionSchema, Atom, Axiom, Condition, Domain, Parameter, PredicateDef
 
 from . import syntax
+from .requirements import needed
 from .sexpr import Node, SList, Source, Sym
 from .syntax import Scope, expect_list, expect_name, expect_sym, unsupported
 
-_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions", ":action")
+_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions", ":derived", ":action")
 _REFUSED_SECTIONS = {
-    ":derived": "derived predicates (:derived)",
     ":durative-action": "durative actions (:durative-action)",
     ":constraints": "constraints (:constraints)",
     ":process": "processes (:process)",
@@ -39,16 +48,17 @@ def read_domain(form: SList, src: Source) -> Domain:
     constants = typed_objects(src, sections[":constants"], types, {}, "constant")
     predicates = _declarations(src, sections[":predicates"], types, "predicate")
     functions = _declarations(src, sections[":functions"], types, "function")
-    used: set[str] = set()
+    axioms = tuple(_axiom(Scope(src, types, predicates, functions, constants), node) for node in sections[":derived"])
+    derived = frozenset(a.head.predicate for a in axioms)
     actions: dict[str, ActionSchema] = {}
     for node in sections[":action"]:
-        scope = Scope(src, types, predicates, functions, constants, where="", used=used)
+        scope = Scope(src, types, predicates, functions, constants, where="", derived=derived)
         action = _action(scope, node)
         if action.name in actions:
             raise src.error(node[1], f"duplicate definition of action '{action.name}'")
         actions[action.name] = action
-    requirements = _requirements(types, predicates, actions, used, functions)
-    return Domain(name, requirements, types, constants, predicates, functions, actions)
+    domain = Domain(name, (), types, constants, predicates, functions, actions, axioms)
+    return replace(domain, requirements=needed(domain))
 
 
 def header(src: Source, form: SList, kind: str) -> str:
@@ -139,17 +149,39 @@ def _declarations(src: Source, sections: list[SList], types, kind: str) -> dict[
 
 def _parameters(src: Source, items: list[Node], types, where: str, unique: bool = True) -> tuple[Parameter, ...]:
     """Typed variables; declarations of predicates and functions may repeat a name."""
+    return tuple(p for p, _, _ in syntax.typed_variables(src, items, types, where, unique))
+
+
+# --- derived predicates -------------------------------------------------------------------------
+def _axiom(scope: Scope, node: SList) -> Axiom:
+    """``(:derived (p ?x - t ...) <condition>)``."""
+    src = scope.src
+    if len(node) != 3:
+        raise src.error(node, f"(:derived ...) takes a head (p ?x - type ...) and a condition, got {len(node) - 1} part(s)")
+    head = expect_list(src, node[1], "the derived predicate and its variables (p ?x - type ...)")
+    if not head:
+        raise src.error(head, "empty head in (:derived ...): expected (p ?x - type ...)")
+    name = expect_name(src, head[0], "a predicate name")
+    decl = scope.predicates.get(name)
+    if decl is None:
+        raise src.error(name, f"derived predicate '{name}' is not declared in :predicates")
+    where = f"derived predicate '{name}'"
+    found = syntax.typed_variables(src, head[1:], scope.types, where)
+    if len(found) != decl.arity:
+        raise src.error(head, f"wrong number of arguments for predicate '{name}' in {where}: "
+                              f"expected {decl.arity}, got {len(found)}")
     params = []
-    seen: set[str] = set()
-    for name, t, node in syntax.typed_list(src, items, "variable"):
-        if not name.startswith("?") or len(name) == 1:
-            raise src.error(name, f"expected a variable (?name) in {where}, found '{name}'")
-        if unique and name in seen:
-            raise src.error(name, f"duplicate parameter '{name}' in {where}")
-        seen.add(name)
-        syntax.check_type_exists(src, types, t, node)
-        params.append(Parameter(str(name), t))
-    return tuple(params)
+    for (param, var, type_node), declared in zip(found, decl.parameters):
+        if type_node is var:  # untyped: the declared type
+            param = Parameter(param.name, declared.type)
+        elif not syntax.is_compatible(scope.types, param.type, declared.type):
+            raise src.error(type_node, f"'{var}' of type {syntax.type_text(param.type)} cannot be an argument of "
+                                       f"predicate '{name}' (expects {syntax.type_text(declared.type)}) in {where}")
+        params.append(param)
+    scope.where = where
+    scope.variables = {p.name: p.type for p in params}
+    body = syntax.condition(scope, node[2])
+    return Axiom(Atom(str(name), tuple(p.name for p in params)), tuple(params), body)
 
 
 # --- actions ------------------------------------------------------------------------------------
@@ -179,19 +211,7 @@ def _action(scope: Scope, node: SList) -> ActionSchema:
     scope.variables = {p.name: p.type for p in params}
     pre = syntax.condition(scope, parts[":precondition"]) if ":precondition" in parts else Condition()
     eff = syntax.effect(scope, parts[":effect"]) if ":effect" in parts else syntax.Effect()
-    return ActionSchema(str(name), params, pre, tuple(eff.add), tuple(eff.delete), eff.cost)
-
-
-def _requirements(types, predicates, actions: dict[str, ActionSchema], used: set[str], functions) -> tuple[str, ...]:
-    """The requirements the domain's constructs need (declared ones are not trusted)."""
-    reqs = {":strips"} | used
-    typed_params = any(p.type != ROOT_TYPE for d in predicates.values() for p in d.parameters)
-    typed_params |= any(p.type != ROOT_TYPE for a in actions.values() for p in a.parameters)
-    if len(types) > 1 or typed_params:
-        reqs.add(":typing")
-    if functions or any(a.cost is not None for a in actions.values()):
-        reqs.add(":action-costs")
-    return tuple(sorted(reqs))
+    return ActionSchema(str(name), params, pre, tuple(eff.add), tuple(eff.delete), eff.cost, tuple(eff.conditional))
 
 
 __all__ = ["read_domain", "header", "typed_objects"]

@@ -1,7 +1,13 @@
-"""Read a PDDL problem from the located s-expression tree into an sct ``Problem``."""
+"""Read a PDDL problem from the located s-expression tree into an sct ``Problem``.
+
+The goal is any condition ``syntax`` reads (ADL included); ``:init`` lists ground atoms and
+``(= (f ...) number)`` values, and no derived predicate (those follow from the domain's rules).
+In a domain with action costs, ``(total-cost)`` starts at 0 when ``:init`` gives it no value.
+"""
 
 from __future__ import annotations
 
+from sct_sdk.budget import check
 from sct_sdk.model import Atom, Domain, Problem
 
 from . import syntax
@@ -34,8 +40,10 @@ def read_problem(form: SList, src: Source, domain: Domain) -> Problem:
         domain_name = str(expect_sym(src, d[1], "a domain name"))
     objects = typed_objects(src, sections[":objects"], domain.types, dict(domain.constants), "object")
     scope = Scope(src, domain.types, domain.predicates, domain.functions, {**domain.constants, **objects},
-                  where="init", object_word="object")
+                  where="init", object_word="object", derived=domain.derived)
     init, values = _init(scope, sections[":init"])
+    if domain.has_action_costs and Atom(TOTAL_COST) not in values:
+        values[Atom(TOTAL_COST)] = 0.0  # as the IPC's planners read it, and as the writer states it
     if not sections[":goal"]:
         raise src.error(form, "the problem has no (:goal ...)")
     goal_node = sections[":goal"][0]
@@ -53,6 +61,7 @@ def _init(scope: Scope, sections: list[SList]) -> tuple[list[Atom], dict[Atom, f
     values: dict[Atom, float] = {}
     for section in sections:
         for node in section[1:]:
+            check()
             node = expect_list(src, node, "an atom or (= (function ...) number)")
             if node and node[0] == "=":
                 if len(node) != 3:
@@ -67,7 +76,11 @@ def _init(scope: Scope, sections: list[SList]) -> tuple[list[Atom], dict[Atom, f
             elif node and node[0] == "not":
                 raise src.error(node, "negative literal in :init (the initial state lists only true atoms)")
             else:
-                atoms.append(syntax.atom(scope, node))
+                a = syntax.atom(scope, node)
+                if a.predicate in scope.derived:
+                    raise src.error(node, f"the derived predicate '{a.predicate}' in :init (derived predicates "
+                                          "follow from the domain's :derived rules; the initial state does not list them)")
+                atoms.append(a)
     return atoms, values
 
 

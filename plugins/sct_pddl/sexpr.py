@@ -10,6 +10,7 @@ from __future__ import annotations
 import bisect
 import re
 
+from sct_sdk.budget import check
 from sct_sdk.errors import PDDLError
 
 _TOKEN = re.compile(r"[()]|;[^\n]*|\??[^\s();?]+|\?")
@@ -109,6 +110,7 @@ def _read_form(src: Source, start: int) -> tuple[SList, int]:
         tok = m.group()
         c = tok[0]
         if c == "(":
+            check()  # a run's time and memory limits hold while a huge file is read
             node = SList()
             node.pos = m.start()
             if stack:

@@ -20,6 +20,27 @@ What is checked where (``SCT_TARSKI_CHECK``; ``check_with_tarski=False`` turns e
   refused domain is parsed again, and refused again, each time.
 - ``all``: every domain and every problem, each time, no cache (the behaviour before issue 13).
 - ``off``: no tarski check (sct's reader alone).
+
+What tarski reads of ADL (tarski 0.9.1, probed construct by construct) and how the check
+meets it (``_for_tarski``):
+
+- read and cross-checked as sct writes them: ``and``, ``or``, ``not`` of anything, ``imply``,
+  ``exists``, ``forall`` (typed variables; ``either`` widened as above), ``=``, constants, in
+  preconditions, goals and ``when`` conditions; effects with ``forall`` (nested too), ``when``
+  over literals, ``forall`` over ``when``.  tarski checks every name, arity, argument sort and
+  variable binding there, as for STRIPS.
+- ``(:derived ...)``: tarski refuses every derived-predicate rule, so the text tarski reads has
+  no ``:derived`` section (the derived predicates stay declared) and, instead, one action per
+  rule, ``sct-derived-<n>``, with the head's variables as parameters, the body as precondition
+  and the head as its only effect: tarski still checks each body (names, arities, sorts,
+  bindings) and each head against the predicate's declaration.  Not cross-checked, sct's reader
+  alone: the ``:derived`` syntax itself, that no action changes a derived predicate and that
+  no ``:init`` lists one.
+- ``(or)`` and ``(or f)``, which tarski refuses (it wants two disjuncts), are written for it as
+  ``(not (and))`` and ``f``.
+- sct refuses itself what tarski refuses and the model has no form for: a quantified variable
+  named like a variable in scope, a quantifier without variables; ``(when c (forall ...))`` and
+  ``(when c1 (when c2 ...))`` (not PDDL, tarski refuses them) reach tarski as ``forall``/``when``.
 """
 
 from __future__ import annotations
@@ -30,10 +51,25 @@ import os
 import re
 import sys
 import weakref
+from dataclasses import replace
 from pathlib import Path
 
 from sct_sdk.errors import PDDLError
-from sct_sdk.model import ROOT_TYPE, Domain, Problem, TypeRef
+from sct_sdk.model import (
+    ROOT_TYPE,
+    ActionSchema,
+    And,
+    Condition,
+    Domain,
+    Exists,
+    Forall,
+    Formula,
+    Imply,
+    Not,
+    Or,
+    Problem,
+    TypeRef,
+)
 
 from .writer import Spelling, write_domain, write_problem
 
@@ -45,7 +81,7 @@ _unused_readers: dict[tuple[int, tuple[str, ...]], object] = {}
 _accepted: set[str] = set()
 
 #: bumped when what is checked, or how the text tarski reads is written, changes
-CHECK_VERSION = "1"
+CHECK_VERSION = "2"
 
 MODES = ("domain", "all", "off")
 
@@ -173,6 +209,47 @@ def _spelling(domain: Domain, objects) -> tuple[Spelling, tuple]:
     return Spelling(type_text, renamed), (tuple(types.items()), tuple(renamed.items()))
 
 
+# --- the task as tarski is to read it --------------------------------------------------------------
+def _respell(f: Formula) -> Formula:
+    """``f`` with every ``(or)`` as ``(not (and))`` and every ``(or g)`` as ``g``."""
+    if isinstance(f, Or):
+        parts = tuple(_respell(p) for p in f.parts)
+        return Not(And(())) if not parts else parts[0] if len(parts) == 1 else Or(parts)
+    if isinstance(f, And):
+        return And(tuple(_respell(p) for p in f.parts))
+    if isinstance(f, Not):
+        return Not(_respell(f.part))
+    if isinstance(f, Imply):
+        return Imply(_respell(f.condition), _respell(f.then))
+    if isinstance(f, (Exists, Forall)):
+        return type(f)(f.parameters, _respell(f.body))
+    return f
+
+
+def _condition(c: Condition) -> Condition:
+    return replace(c, formulas=tuple(_respell(f) for f in c.formulas)) if c.formulas else c
+
+
+def _for_tarski(domain: Domain) -> Domain:
+    """``domain`` as tarski is to read it (see the module's doc): each derived-predicate rule as
+    an action, ``(or)`` and ``(or f)`` respelt.  A STRIPS domain is itself."""
+    if not domain.adl_features:
+        return domain
+    actions = {name: replace(a, precondition=_condition(a.precondition),
+                             conditional=tuple(replace(ce, condition=_condition(ce.condition)) for ce in a.conditional))
+               for name, a in domain.actions.items()}
+    for i, axiom in enumerate(domain.axioms, 1):
+        name = f"sct-derived-{i}"
+        while name in actions:
+            name = "x" + name
+        actions[name] = ActionSchema(name, axiom.parameters, _condition(axiom.body), (axiom.head,))
+    return replace(domain, actions=actions, axioms=())
+
+
+def _problem_for_tarski(problem: Problem) -> Problem:
+    return replace(problem, goal=_condition(problem.goal)) if problem.goal.formulas else problem
+
+
 def _parse_domain(domain: Domain, objects, filename: str, line: int, col: int, keep: bool, use_cache: bool = False):
     """A tarski reader that has parsed ``domain`` (spelt for ``objects``) and the spelling;
     ``(None, spelling)`` when ``use_cache`` and that text is known to be accepted."""
@@ -180,7 +257,7 @@ def _parse_domain(domain: Domain, objects, filename: str, line: int, col: int, k
     key = (id(domain), renamed)
     reader = _unused_readers.pop(key, None)
     if reader is None:
-        text = write_domain(domain, spelling)
+        text = write_domain(_for_tarski(domain), spelling)
         digest = _key(text) if use_cache else None
         if digest is not None and _known(digest):
             return None, spelling
@@ -219,6 +296,6 @@ def check_problem(problem: Problem, domain: Domain, filename: str = "<string>", 
             return  # the domain's verdict was remembered, or its fresh parse was used: sct's reader decides
     reader, spelling = _parse_domain(domain, objects, filename, line, col, keep=False)
     try:
-        reader.parse_instance_string(write_problem(problem, domain, spelling))
+        reader.parse_instance_string(write_problem(_problem_for_tarski(problem), domain, spelling))
     except Exception as exc:
         raise PDDLError(f"tarski does not read this problem: {exc}", filename, line, col) from None

@@ -3,6 +3,14 @@
 A ``Spelling`` (optional) says how types and objects are written; by default names as they
 are and a tuple type as ``(either ...)``.  The tarski check passes its own, since tarski has
 no ``either`` and wants distinct names for types, objects and predicates.
+
+ADL is written as read: a condition as the conjunction of its literals and its ``formulas``
+(each as its structure, with the spelling's names), a ``ConditionalEffect`` as
+``(forall (?v - t ...) (when <condition> <literals>))`` (without the ``forall`` when it has no
+variables, without the ``when`` when its condition is empty), an ``Axiom`` as
+``(:derived (p ?x - t ...) <condition>)`` after the declarations; the requirements are those
+the constructs need (``requirements.needed``) joined with those the domain states.  Reading
+what is written gives the same ``Domain`` and ``Problem``.
 """
 
 from __future__ import annotations
@@ -10,7 +18,27 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
-from sct_sdk.model import ROOT_TYPE, ActionSchema, Atom, Condition, Domain, Parameter, Problem, TypeRef
+from sct_sdk.model import (
+    ActionSchema,
+    And,
+    Atom,
+    Axiom,
+    Condition,
+    ConditionalEffect,
+    Domain,
+    Equals,
+    Exists,
+    Forall,
+    Formula,
+    Imply,
+    Not,
+    Or,
+    Parameter,
+    Problem,
+    TypeRef,
+)
+
+from . import requirements as _requirements
 
 
 def pddl_type(t: TypeRef) -> str:
@@ -53,12 +81,48 @@ def _conjunction(parts: list[str], indent: str) -> str:
     return "(and " + f"\n{indent}     ".join(parts) + ")"
 
 
-def _literals(c: Condition, sp: Spelling) -> list[str]:
+def formula(f: Formula, sp: Spelling | None = None, typed: bool = True) -> str:
+    """PDDL text for a formula (quantified variables typed when ``typed``)."""
+    sp = PLAIN if sp is None else sp
+    if isinstance(f, Atom):
+        return sp.atom(f)
+    if isinstance(f, Equals):
+        return f"(= {sp.term(f.left)} {sp.term(f.right)})"
+    if isinstance(f, Not):
+        return f"(not {formula(f.part, sp, typed)})"
+    if isinstance(f, (And, Or)):
+        word = "and" if isinstance(f, And) else "or"
+        return "(" + " ".join((word, *(formula(p, sp, typed) for p in f.parts))) + ")"
+    if isinstance(f, Imply):
+        return f"(imply {formula(f.condition, sp, typed)} {formula(f.then, sp, typed)})"
+    if isinstance(f, (Exists, Forall)):
+        word = "exists" if isinstance(f, Exists) else "forall"
+        return f"({word} ({_params(f.parameters, typed, sp)}) {formula(f.body, sp, typed)})"
+    raise TypeError(f"not a formula: {f!r}")
+
+
+def _literals(c: Condition, sp: Spelling, typed: bool = True) -> list[str]:
+    """The conjuncts of ``c``: positive and negative atoms, (in)equalities, then the formulas."""
     out = [sp.atom(a) for a in c.positive]
     out += [f"(not {sp.atom(a)})" for a in c.negative]
     out += [f"(= {sp.term(x)} {sp.term(y)})" for x, y in c.equal]
     out += [f"(not (= {sp.term(x)} {sp.term(y)}))" for x, y in c.not_equal]
+    out += [formula(f, sp, typed) for f in c.formulas]
     return out
+
+
+def _conditional(ce: ConditionalEffect, typed: bool, sp: Spelling) -> str:
+    literals = [sp.atom(a) for a in ce.add] + [f"(not {sp.atom(a)})" for a in ce.delete]
+    body = literals[0] if len(literals) == 1 else "(and " + " ".join(literals) + ")" if literals else "(and)"
+    if ce.condition:
+        parts = _literals(ce.condition, sp, typed)
+        body = f"(when {parts[0] if len(parts) == 1 else '(and ' + ' '.join(parts) + ')'} {body})"
+    return f"(forall ({_params(ce.parameters, typed, sp)}) {body})" if ce.parameters else body
+
+
+def _axiom(axiom: Axiom, typed: bool, sp: Spelling) -> str:
+    head = _application(axiom.head.predicate, axiom.parameters, typed, sp)
+    return f"  (:derived {head}\n     {_conjunction(_literals(axiom.body, sp, typed), '     ')})"
 
 
 def _typed_names(names: Mapping[str, str], typed: bool, sp: Spelling) -> str:
@@ -76,38 +140,25 @@ def _number(value: float) -> str:
 
 def _action(action: ActionSchema, typed: bool, sp: Spelling) -> str:
     effects = [sp.atom(a) for a in action.add] + [f"(not {sp.atom(a)})" for a in action.delete]
+    effects += [_conditional(ce, typed, sp) for ce in action.conditional]
     if action.cost is not None:
         cost = sp.atom(action.cost) if isinstance(action.cost, Atom) else _number(action.cost)
         effects.append(f"(increase (total-cost) {cost})")
     return (
         f"  (:action {action.name}\n"
         f"   :parameters ({_params(action.parameters, typed, sp)})\n"
-        f"   :precondition {_conjunction(_literals(action.precondition, sp), '   ')}\n"
+        f"   :precondition {_conjunction(_literals(action.precondition, sp, typed), '   ')}\n"
         f"   :effect {_conjunction(effects, '   ')})"
     )
 
 
 def requirements(domain: Domain) -> list[str]:
     """The requirements the domain's constructs need, joined with those it states."""
-    reqs = {":strips", *domain.requirements}
-    if _typed(domain):
-        reqs.add(":typing")
-    acts = domain.actions.values()
-    if any(a.precondition.negative for a in acts):
-        reqs.add(":negative-preconditions")
-    if any(a.precondition.equal or a.precondition.not_equal for a in acts):
-        reqs.add(":equality")
-    if domain.has_action_costs or domain.functions:
-        reqs.add(":action-costs")
-    return sorted(reqs)
+    return sorted({*_requirements.needed(domain), *domain.requirements})
 
 
 def _typed(domain: Domain) -> bool:
-    if any(t != ROOT_TYPE for t in domain.types):
-        return True
-    params = [p for d in domain.predicates.values() for p in d.parameters]
-    params += [p for a in domain.actions.values() for p in a.parameters]
-    return any(p.type != ROOT_TYPE for p in params)
+    return ":typing" in _requirements.needed(domain)
 
 
 def _functions(domain: Domain, typed: bool, sp: Spelling) -> list[str]:
@@ -133,6 +184,7 @@ def write_domain(domain: Domain, spelling: Spelling = PLAIN) -> str:
     functions = _functions(domain, typed, sp)
     if functions:
         out.append("  (:functions " + "\n    ".join(functions) + ")")
+    out += [_axiom(a, typed, sp) for a in domain.axioms]
     out += [_action(a, typed, sp) for a in domain.actions.values()]
     return "\n".join(out) + ")\n"
 
@@ -150,11 +202,11 @@ def write_problem(problem: Problem, domain: Domain, spelling: Spelling = PLAIN) 
         out.append(f"  (:objects {_typed_names(problem.objects, typed, sp)})")
     out += [
         "  (:init " + "\n    ".join(init) + ")",
-        f"  (:goal {_conjunction(_literals(problem.goal, sp), '  ')})",
+        f"  (:goal {_conjunction(_literals(problem.goal, sp, typed), '  ')})",
     ]
     if problem.metric:
         out.append(f"  (:metric {problem.metric[0]} {problem.metric[1]})")
     return "\n".join(out) + ")\n"
 
 
-__all__ = ["write_domain", "write_problem", "requirements", "Spelling", "pddl_type"]
+__all__ = ["write_domain", "write_problem", "requirements", "formula", "Spelling", "pddl_type"]

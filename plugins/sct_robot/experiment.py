@@ -153,11 +153,22 @@ class Trial:
             outcome = f"stopped: {report.message}"
             record["replans"] = attempt + 1 if attempt < self.replan else attempt
         final = rule_state(self.truth, self.scene, world)
-        goal = self.truth.problem.goal
-        record["success"] = set(goal.positive) <= final and final.isdisjoint(goal.negative)
+        record["success"] = _goal_holds(self.truth, final)
         record["outcome"] = outcome
         record["seconds"] = round(time.monotonic() - started, 3)
         return record
+
+
+def _goal_holds(task: Task, state) -> bool:
+    """True when ``task``'s goal holds in ``state``: its literals, and (ADL) its formulas on the
+    state with its derived atoms."""
+    goal = task.problem.goal
+    if not (goal.formulas or task.domain.axioms):
+        return set(goal.positive) <= state and state.isdisjoint(goal.negative)
+    from sct_sdk.formulas import ObjectIndex, condition_holds, derive
+
+    objects_of = ObjectIndex.of(task)
+    return condition_holds(goal, derive(state, task.domain, objects_of), objects_of=objects_of)
 
 
 def run_experiment(sct: "Sct", out: str | Path, *, trials: int = 20, scenes: Iterable[str] = ("room", "lab"),

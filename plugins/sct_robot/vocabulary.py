@@ -7,8 +7,11 @@ from sct_sdk.model import Atom, Domain, State, Task
 
 
 def perceivable_predicates(domain: Domain) -> tuple[str, ...]:
-    """The predicates some action adds or deletes, in the domain's order."""
+    """The predicates some action adds or deletes (conditionally or not), in the domain's order;
+    derived predicates (ADL) are not perceived: they follow from the others."""
     changed = {atom.predicate for schema in domain.actions.values() for atom in (*schema.add, *schema.delete)}
+    changed.update(atom.predicate for schema in domain.actions.values() for effect in schema.conditional
+                   for atom in (*effect.add, *effect.delete))
     return tuple(name for name in domain.predicates if name in changed)
 
 

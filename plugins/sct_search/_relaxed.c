@@ -13,6 +13,8 @@
 
 #define UNREACHED ((int64_t)1 << 62)
 #define PRE_WEIGHT ((int64_t)1 << 40)
+/* an operator's pending value reaches this with its last precondition (hadd sums stay below) */
+#define FIRES (-(PRE_WEIGHT >> 1))
 
 typedef struct {
     int *data;
@@ -22,7 +24,7 @@ typedef struct {
 typedef struct {
     PyObject_HEAD
     Py_ssize_t n_atoms, n_facts, n_ops, n_bytes;
-    Py_ssize_t n_negated, n_goals, n_free;
+    Py_ssize_t n_negated, n_goals, n_free, n_groups;
     int *negated_atom, *negated_fact; /* per negated atom: its bit and its "not" fact */
     Py_ssize_t *pre_start, *add_start, *member_start; /* CSR offsets, n_ops + 1 each */
     int *pre, *add, *members;
@@ -30,6 +32,8 @@ typedef struct {
     int *single, *multi, *required;
     int *free_ops, *goals;
     char *is_goal;
+    char *step; /* per operator: hadd's step, 0 (axioms) or 1 */
+    int *group; /* per operator: the real operator hFF counts it as (-1: none); NULL: itself */
     int64_t *pending_init;
     /* per-call work arrays */
     int64_t *dist, *pending;
@@ -37,23 +41,30 @@ typedef struct {
     int64_t *plan; /* per relaxed-plan operator: the distance of its fact << 32 | extraction order */
     int *plan_ops, *plan_sorted; /* relaxed-plan operators in extraction order / level order */
     char *reached;
-    unsigned int *op_mark, *fact_mark;
+    unsigned int *op_mark, *fact_mark, *group_mark;
     unsigned int stamp;
     Stack *buckets;
     Py_ssize_t n_buckets; /* allocated bucket stacks */
 } Exploration;
 
 static void free_all(Exploration *self) {
-    void *ptrs[] = {self->negated_atom, self->negated_fact, self->pre_start, self->add_start,
-                    self->member_start, self->pre, self->add, self->members, self->single_start,
-                    self->multi_start, self->required_start, self->single, self->multi,
-                    self->required, self->free_ops, self->goals, self->is_goal, self->pending_init,
-                    self->dist, self->pending, self->supporter, self->facts, self->stack,
-                    self->preferred, self->unsat, self->fire, self->queue, self->reached, self->plan,
-                    self->plan_ops, self->plan_sorted,
-                    self->op_mark, self->fact_mark};
-    for (size_t i = 0; i < sizeof(ptrs) / sizeof(ptrs[0]); i++)
-        PyMem_Free(ptrs[i]);
+    void **ptrs[] = {(void **)&self->negated_atom, (void **)&self->negated_fact,
+                     (void **)&self->pre_start, (void **)&self->add_start, (void **)&self->member_start,
+                     (void **)&self->pre, (void **)&self->add, (void **)&self->members,
+                     (void **)&self->single_start, (void **)&self->multi_start,
+                     (void **)&self->required_start, (void **)&self->single, (void **)&self->multi,
+                     (void **)&self->required, (void **)&self->free_ops, (void **)&self->goals,
+                     (void **)&self->is_goal, (void **)&self->pending_init, (void **)&self->dist,
+                     (void **)&self->pending, (void **)&self->supporter, (void **)&self->facts,
+                     (void **)&self->stack, (void **)&self->preferred, (void **)&self->unsat,
+                     (void **)&self->fire, (void **)&self->queue, (void **)&self->reached,
+                     (void **)&self->plan, (void **)&self->plan_ops, (void **)&self->plan_sorted,
+                     (void **)&self->op_mark, (void **)&self->fact_mark, (void **)&self->step,
+                     (void **)&self->group, (void **)&self->group_mark};
+    for (size_t i = 0; i < sizeof(ptrs) / sizeof(ptrs[0]); i++) {
+        PyMem_Free(*ptrs[i]);
+        *ptrs[i] = NULL; /* a failed re-initialisation must not free them again */
+    }
     for (Py_ssize_t i = 0; i < self->n_buckets; i++)
         PyMem_Free(self->buckets[i].data);
     PyMem_Free(self->buckets);
@@ -114,7 +125,8 @@ static int flatten(PyObject *seq, Py_ssize_t n, Py_ssize_t bound, Py_ssize_t **s
     return 0;
 }
 
-/* Per fact, the operators requiring it (operator order), split by precondition count. */
+/* Per fact, the operators requiring it (operator order), split by precondition count; an
+ * axiom (step 0) is always among the "multi" ones, whatever its count. */
 static int build_required_by(Exploration *self) {
     Py_ssize_t nf = self->n_facts, no = self->n_ops;
     Py_ssize_t total = self->pre_start[no];
@@ -126,10 +138,10 @@ static int build_required_by(Exploration *self) {
         return -1;
     }
     for (Py_ssize_t o = 0; o < no; o++) {
-        Py_ssize_t len = self->pre_start[o + 1] - self->pre_start[o];
+        int single = self->pre_start[o + 1] - self->pre_start[o] == 1 && self->step[o];
         for (Py_ssize_t k = self->pre_start[o]; k < self->pre_start[o + 1]; k++) {
             count[self->pre[k]]++;
-            if (len == 1)
+            if (single)
                 n_single[self->pre[k]]++;
         }
     }
@@ -160,11 +172,11 @@ static int build_required_by(Exploration *self) {
     memset(count, 0, (size_t)(nf + 1) * sizeof(Py_ssize_t));
     memset(n_single, 0, (size_t)(nf + 1) * sizeof(Py_ssize_t));
     for (Py_ssize_t o = 0; o < no; o++) {
-        Py_ssize_t len = self->pre_start[o + 1] - self->pre_start[o];
+        int single = self->pre_start[o + 1] - self->pre_start[o] == 1 && self->step[o];
         for (Py_ssize_t k = self->pre_start[o]; k < self->pre_start[o + 1]; k++) {
             int f = self->pre[k];
             self->required[self->required_start[f] + count[f]] = (int)o;
-            if (len == 1)
+            if (single)
                 self->single[self->single_start[f] + n_single[f]++] = (int)o;
             else
                 self->multi[self->multi_start[f] + (count[f] - n_single[f])] = (int)o;
@@ -176,13 +188,48 @@ static int build_required_by(Exploration *self) {
     return 0;
 }
 
-static int Exploration_init(Exploration *self, PyObject *args, PyObject *kwds) {
-    static char *kwlist[] = {"n_atoms", "negated", "pre", "add", "members", "goal_facts", NULL};
-    Py_ssize_t n_atoms;
-    PyObject *negated, *pre, *add, *members, *goals;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "nOOOOO", kwlist, &n_atoms, &negated, &pre, &add,
-                                     &members, &goals))
+/* Read a sequence of n ints in [lo, hi] into ints (or chars). */
+static int read_ints(PyObject *seq, Py_ssize_t n, long lo, long hi, int *ints, char *chars, const char *what) {
+    PyObject *fast = PySequence_Fast(seq, "a sequence is required");
+    if (fast == NULL)
         return -1;
+    if (PySequence_Fast_GET_SIZE(fast) != n) {
+        PyErr_Format(PyExc_ValueError, "%s: one value per operator is required", what);
+        Py_DECREF(fast);
+        return -1;
+    }
+    for (Py_ssize_t i = 0; i < n; i++) {
+        long v = PyLong_AsLong(PySequence_Fast_GET_ITEM(fast, i));
+        if (v == -1 && PyErr_Occurred()) {
+            Py_DECREF(fast);
+            return -1;
+        }
+        if (v < lo || v > hi) {
+            PyErr_Format(PyExc_ValueError, "%s: value %ld out of range", what, v);
+            Py_DECREF(fast);
+            return -1;
+        }
+        if (ints)
+            ints[i] = (int)v;
+        else
+            chars[i] = (char)v;
+    }
+    Py_DECREF(fast);
+    return 0;
+}
+
+static int Exploration_init(Exploration *self, PyObject *args, PyObject *kwds) {
+    static char *kwlist[] = {"n_atoms", "negated", "pre", "add", "members", "goal_facts",
+                             "n_extra", "step", "group", NULL};
+    Py_ssize_t n_atoms, n_extra = 0;
+    PyObject *negated, *pre, *add, *members, *goals, *step = Py_None, *group = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "nOOOOO|nOO", kwlist, &n_atoms, &negated, &pre, &add,
+                                     &members, &goals, &n_extra, &step, &group))
+        return -1;
+    if (n_extra < 0) {
+        PyErr_SetString(PyExc_ValueError, "n_extra must not be negative");
+        return -1;
+    }
     free_all(self);
     PyObject *fast[5] = {NULL, NULL, NULL, NULL, NULL};
     PyObject *inputs[5] = {negated, pre, add, members, goals};
@@ -193,7 +240,7 @@ static int Exploration_init(Exploration *self, PyObject *args, PyObject *kwds) {
     negated = fast[0], pre = fast[1], add = fast[2], members = fast[3], goals = fast[4];
     self->n_atoms = n_atoms;
     self->n_negated = PySequence_Fast_GET_SIZE(negated);
-    self->n_facts = n_atoms + self->n_negated;
+    self->n_facts = n_atoms + self->n_negated + n_extra;
     self->n_ops = PySequence_Fast_GET_SIZE(pre);
     self->n_bytes = n_atoms > 0 ? (n_atoms + 7) / 8 : 1;
     if (PySequence_Fast_GET_SIZE(add) != self->n_ops || PySequence_Fast_GET_SIZE(members) != self->n_ops) {
@@ -222,6 +269,24 @@ static int Exploration_init(Exploration *self, PyObject *args, PyObject *kwds) {
         flatten(members, no, INT32_MAX, &self->member_start, &self->members, "members") < 0)
         goto done;
     total_members = self->member_start[no];
+    self->step = alloc(no, 1);
+    if (!self->step)
+        goto done;
+    memset(self->step, 1, (size_t)no);
+    if (step != Py_None && read_ints(step, no, 0, 1, NULL, self->step, "step") < 0)
+        goto done;
+    self->n_groups = 0;
+    if (group != Py_None) {
+        self->group = alloc(no, sizeof(int));
+        if (!self->group || read_ints(group, no, -1, INT32_MAX - 1, self->group, NULL, "group") < 0)
+            goto done;
+        for (Py_ssize_t o = 0; o < no; o++)
+            if (self->group[o] + 1 > self->n_groups)
+                self->n_groups = self->group[o] + 1;
+        self->group_mark = alloc(self->n_groups, sizeof(unsigned int));
+        if (!self->group_mark)
+            goto done;
+    }
     if (build_required_by(self) < 0)
         goto done;
     self->n_goals = PySequence_Fast_GET_SIZE(goals);
@@ -247,7 +312,7 @@ static int Exploration_init(Exploration *self, PyObject *args, PyObject *kwds) {
     self->n_free = 0;
     for (Py_ssize_t o = 0; o < no; o++) {
         Py_ssize_t len = self->pre_start[o + 1] - self->pre_start[o];
-        self->pending_init[o] = -PRE_WEIGHT * (int64_t)len;
+        self->pending_init[o] = -PRE_WEIGHT * (int64_t)len - !self->step[o];
         if (!len)
             self->free_ops[self->n_free++] = (int)o;
     }
@@ -350,6 +415,8 @@ static unsigned int next_stamp(Exploration *self) {
     if (++self->stamp == 0) {
         memset(self->op_mark, 0, (size_t)self->n_ops * sizeof(unsigned int));
         memset(self->fact_mark, 0, (size_t)self->n_facts * sizeof(unsigned int));
+        if (self->group_mark)
+            memset(self->group_mark, 0, (size_t)self->n_groups * sizeof(unsigned int));
         self->stamp = 1;
     }
     return self->stamp;
@@ -386,7 +453,7 @@ static PyObject *int_list(const int *values, Py_ssize_t n) {
 static PyObject *extract(Exploration *self) {
     unsigned int stamp = next_stamp(self);
     int64_t *dist = self->dist;
-    Py_ssize_t top = 0, n_pref = 0;
+    Py_ssize_t top = 0, n_pref = 0, n_plan = 0;
     long h = 0;
     for (Py_ssize_t k = 0; k < self->n_goals; k++) {
         int g = self->goals[k];
@@ -401,8 +468,17 @@ static PyObject *extract(Exploration *self) {
         if (self->op_mark[o] == stamp)
             continue;
         self->op_mark[o] = stamp;
-        self->plan[h] = (dist[f] < INT32_MAX ? dist[f] : INT32_MAX) << 32 | h;
-        self->plan_ops[h++] = o;
+        self->plan[n_plan] = (dist[f] < INT32_MAX ? dist[f] : INT32_MAX) << 32 | n_plan;
+        self->plan_ops[n_plan++] = o;
+        if (!self->group)
+            h++;
+        else {
+            int g = self->group[o];
+            if (g >= 0 && self->group_mark[g] != stamp) {
+                self->group_mark[g] = stamp;
+                h++;
+            }
+        }
         int applicable = 1;
         for (Py_ssize_t k = self->pre_start[o]; k < self->pre_start[o + 1]; k++) {
             int p = self->pre[k];
@@ -419,11 +495,11 @@ static PyObject *extract(Exploration *self) {
                 self->preferred[n_pref++] = self->members[k];
     }
     qsort(self->preferred, (size_t)n_pref, sizeof(int), cmp_int);
-    qsort(self->plan, (size_t)h, sizeof(int64_t), cmp_int64);
-    for (Py_ssize_t k = 0; k < h; k++)
+    qsort(self->plan, (size_t)n_plan, sizeof(int64_t), cmp_int64);
+    for (Py_ssize_t k = 0; k < n_plan; k++)
         self->plan_sorted[k] = self->plan_ops[self->plan[k] & 0xffffffff];
     PyObject *preferred = int_list(self->preferred, n_pref);
-    PyObject *plan = preferred ? int_list(self->plan_sorted, h) : NULL;
+    PyObject *plan = preferred ? int_list(self->plan_sorted, n_plan) : NULL;
     if (plan == NULL) {
         Py_XDECREF(preferred);
         return NULL;
@@ -457,12 +533,13 @@ static PyObject *Exploration_ff(Exploration *self, PyObject *state) {
             return NULL;
     for (Py_ssize_t i = 0; i < self->n_free; i++) {
         int o = self->free_ops[i];
+        int64_t c = self->step[o];
         for (Py_ssize_t k = self->add_start[o]; k < self->add_start[o + 1]; k++) {
             int b = self->add[k];
-            if (dist[b] > 1) {
-                dist[b] = 1;
+            if (dist[b] > c) {
+                dist[b] = c;
                 supporter[b] = o;
-                if (push(self, 1, &used, b) < 0)
+                if (push(self, c, &used, b) < 0)
                     return NULL;
             }
         }
@@ -493,7 +570,7 @@ static PyObject *Exploration_ff(Exploration *self, PyObject *state) {
                 int o = self->multi[i];
                 int64_t total = pending[o] + step;
                 pending[o] = total;
-                if (total >= 0) {
+                if (total >= FIRES) { /* the last precondition (axioms: one below the sum) */
                     total += 1;
                     for (Py_ssize_t k = self->add_start[o]; k < self->add_start[o + 1]; k++) {
                         int b = self->add[k];
@@ -633,8 +710,10 @@ static PyMethodDef Exploration_methods[] = {
 static PyTypeObject ExplorationType = {
     PyVarObject_HEAD_INIT(NULL, 0)
     .tp_name = "sct_search._relaxed.Exploration",
-    .tp_doc = "Exploration(n_atoms, negated, pre, add, members, goal_facts): native hFF over "
-              "relaxed operators.",
+    .tp_doc = "Exploration(n_atoms, negated, pre, add, members, goal_facts, n_extra=0, step=None, "
+              "group=None): native hFF over relaxed operators; n_extra facts beyond the atoms and "
+              "\"not\" facts, per operator hadd's step (0 or 1; None: all 1) and the group hFF "
+              "counts it as (-1: not counted; None: each operator its own).",
     .tp_basicsize = sizeof(Exploration),
     .tp_flags = Py_TPFLAGS_DEFAULT,
     .tp_new = PyType_GenericNew,

@@ -4,6 +4,9 @@ Nodes are ordered by f = g + h, then by lower h, then first-in first-out.  A sta
 improves is re-queued (a stale entry is skipped when popped); the goal test happens at
 expansion, so the first goal popped is optimal as long as the heuristic is admissible (with
 an inconsistent one, such as LM-cut, a closed state whose g improves is expanded again).
+
+Successors are ``(state & ~delete) | add`` inline for STRIPS tasks and ``task.apply`` (its
+conditional effects and derived atoms) otherwise.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ def astar(task: CompiledTask, successors: SuccessorGenerator, h: Callable[[int],
     space = SearchSpace()
     space.add(task.init, -1, -1)
     cost, add, delete, goal_pos, goal_neg = task.cost, task.add, task.delete, task.goal_pos, task.goal_neg
+    strips, apply = task.is_strips, task.apply
     ids, bits, parent, parent_op, hval = space.ids, space.bits, space.parent, space.parent_op, space.h
     g = [0.0]
     closed: set[int] = set()
@@ -59,7 +63,7 @@ def astar(task: CompiledTask, successors: SuccessorGenerator, h: Callable[[int],
         generated += len(ops)
         base = g[sid]
         for op in ops:
-            child = (state & ~delete[op]) | add[op]
+            child = (state & ~delete[op]) | add[op] if strips else apply(op, state)
             new_g = base + cost[op]
             cid = ids.get(child)
             if cid is None:
@@ -67,6 +71,9 @@ def astar(task: CompiledTask, successors: SuccessorGenerator, h: Callable[[int],
                 g.append(new_g)
                 value = h(child)
                 hval[cid] = value
+                stop = limits.exceeded(len(bits) + len(open_list) // 2)  # LM-cut calls can be slow
+                if stop:
+                    return Outcome(space, None, expanded, generated, stop)
                 if value == INFINITY:
                     space.dead_ends.append((cid, "relaxed goal unreachable"))
                     closed.add(cid)

@@ -5,6 +5,11 @@ longer applies; when the rest still reaches the goal (or rejoins the original st
 which nothing changes) the shorter plan is kept.  Satisficing search with lookahead leaves
 detours (a block stacked, unstacked and stacked elsewhere) that this removes in linear time
 per step tried.
+
+On an ADL task the steps are simulated with ``task.apply``: a step's conditional effects
+depend on the state it meets, so each candidate is checked by simulating the whole rest of
+the plan from the changed state (which this does anyway); rejoining the original states is
+still final, as a state and the steps after it decide everything that follows.
 """
 
 from __future__ import annotations
@@ -16,9 +21,10 @@ def eliminate_actions(task: CompiledTask, ops: list[int]) -> list[int]:
     """A plan of a subset of ``ops`` (in order) that still reaches the goal; ``ops`` must be
     a valid plan.  No step of the result can be removed this way."""
     pre, neg, add, delete = task.pre, task.neg, task.add, task.delete
+    strips, apply = task.is_strips, task.apply
     plan, states = list(ops), [task.init]
     for op in plan:
-        states.append((states[-1] & ~delete[op]) | add[op])
+        states.append((states[-1] & ~delete[op]) | add[op] if strips else apply(op, states[-1]))
     i = 0
     while i < len(plan):
         state, kept, kept_states, rejoin = states[i], [], [], None
@@ -26,7 +32,7 @@ def eliminate_actions(task: CompiledTask, ops: list[int]) -> list[int]:
             op = plan[j]
             need = pre[op]
             if state & need == need and not state & neg[op]:
-                state = (state & ~delete[op]) | add[op]
+                state = (state & ~delete[op]) | add[op] if strips else apply(op, state)
                 if state == states[j + 1]:
                     rejoin = j
                     break

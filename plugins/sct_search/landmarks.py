@@ -9,6 +9,14 @@ space of :class:`RelaxedExploration` (atoms, then "not" facts of negated atoms).
 A state's accepted landmarks are inherited from its parent plus those true in it;
 ``hLM = |not accepted| + |accepted but needed again|`` (false goals, and false greedy-necessary
 parents of landmarks not yet accepted).
+
+On an ADL task the facts are those of the relaxed view (axioms, negated axioms and
+conditional effects are achievers like operators; auxiliary facts of negated axioms are
+backchained through but are no landmarks themselves), and landmarks of derived atoms are
+accepted like any other, from the state's bits.  A preferred operator achieves an open
+landmark by the effects it has in the state (:meth:`CompiledTask.fired`: conditional
+effects whose condition holds); derived landmarks are not checked there (that would need
+the successor's axioms).
 """
 
 from __future__ import annotations
@@ -109,14 +117,14 @@ def find_landmarks(task: CompiledTask, relaxed: RelaxedExploration) -> Landmarks
         for f in facts:
             if f < n:
                 atoms |= 1 << f
-            else:
+            elif f in negated_atom:
                 negs |= 1 << negated_atom[f]
         return atoms, negs
 
     atoms, negs = split(found)
     return Landmarks(atoms, negs, task.goal_pos, task.goal_neg,
                      {f: split(ps) for f, ps in found.items() if f < n},
-                     {negated_atom[f]: split(ps) for f, ps in found.items() if f >= n})
+                     {negated_atom[f]: split(ps) for f, ps in found.items() if f in negated_atom})
 
 
 class _ParentUnion:
@@ -183,9 +191,18 @@ class LandmarkCount:
         again = (need_atoms & acc_atoms).bit_count() + (need_negs & acc_negs).bit_count()
         return open_atoms.bit_count() + open_negs.bit_count() + again
 
-    def preferred(self, accepted: tuple[int, int], task: CompiledTask, ops: list[int]) -> list[int]:
-        """Applicable operators that achieve a landmark not yet accepted."""
+    def preferred(self, accepted: tuple[int, int], task: CompiledTask, ops: list[int],
+                  state: int | None = None) -> list[int]:
+        """Applicable operators that achieve a landmark not yet accepted (on an ADL task, by
+        their effects in ``state``, conditional ones included)."""
         open_atoms = self.lm.atoms & ~accepted[0]
         open_negs = self.lm.negated & ~accepted[1]
-        add, delete = task.add, task.delete
-        return [o for o in ops if add[o] & open_atoms or delete[o] & open_negs]
+        if task.is_strips or state is None:
+            add, delete = task.add, task.delete
+            return [o for o in ops if add[o] & open_atoms or delete[o] & open_negs]
+        out = []
+        for o in ops:
+            add, delete = task.fired(o, state)
+            if add & open_atoms or delete & open_negs:
+                out.append(o)
+        return out

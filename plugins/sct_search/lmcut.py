@@ -5,6 +5,18 @@ operator's precondition choice (its costliest precondition); the *goal zone* is 
 the goal through zero-cost justification edges; the operators leading from the region before
 the zone into it form a cut, i.e. an action landmark.  Its cheapest remaining cost is added
 to h and taken off every operator of the cut.
+
+On an ADL task it runs over :class:`RelaxedExploration`'s relaxed operators, changed so the
+relaxation stays admissible (a real plan maps to a relaxed plan of at most its cost):
+axioms and negated axioms cost 0; an operator with conditional effects pays its cost in its
+unconditional part, which also adds a fresh fact "applied", and each conditional effect is
+a pseudo-operator of cost 0 that needs that fact (besides the operator's precondition and
+the effect's condition).  Charging each effect the operator's cost instead would count one
+application several times over (the effects are separate operators in the relaxation), as
+Fast Downward avoids by refusing conditional effects in LM-cut.  Negated derived conditions
+over-approximated by the exploration are dropped, which only lowers the value.  So A* with
+LM-cut stays optimal on ADL tasks, and 0 is returned only in states whose relaxed goal
+holds at cost 0 (possibly a non-goal state: still admissible).
 """
 
 from __future__ import annotations
@@ -28,14 +40,30 @@ class LmCut:
         self.pre = [p or (self.start_fact,) for p in relaxed.pre] + [tuple(relaxed.goal_facts)]
         self.add = list(relaxed.add) + [(self.goal_fact,)]
         self.cost = list(relaxed.cost) + [0.0]
-        self.required_by: list[list[int]] = [[] for _ in range(n_facts + 2)]
-        self.achievers: list[list[int]] = [[] for _ in range(n_facts + 2)]
+        n_facts += 2
+        if relaxed.conditional_of is not None:  # ADL: see the module docstring
+            applied: dict[int, int] = {}
+            for r, op in enumerate(relaxed.conditional_of):
+                if op >= 0:
+                    if op not in applied:
+                        applied[op] = n_facts
+                        n_facts += 1
+                    self.pre[r] = tuple(relaxed.pre[r]) + (applied[op],)
+                    self.cost[r] = 0.0
+            for r, op in enumerate(relaxed.unconditional_of):
+                if op in applied:
+                    self.add[r] = tuple(relaxed.add[r]) + (applied[op],)
+        self.required_by: list[list[int]] = [[] for _ in range(n_facts)]
+        self.achievers: list[list[int]] = [[] for _ in range(n_facts)]
         for o, pre in enumerate(self.pre):
             for f in pre:
                 self.required_by[f].append(o)
         for o, adds in enumerate(self.add):
             for f in adds:
                 self.achievers[f].append(o)
+        self._no_dist = [INFINITY] * n_facts
+        self._no_choice = [-1] * len(self.pre)
+        self._unsat = [len(p) for p in self.pre]
         self.evaluations = 0
 
     def __call__(self, state: int) -> float:
@@ -58,25 +86,27 @@ class LmCut:
                 cost[o] -= m
 
     def _hmax(self, init: list[int], cost: list[float]) -> tuple[list[float], list[int]]:
-        """hmax of every fact and each reached operator's precondition choice (-1: unreached)."""
-        dist = [INFINITY] * len(self.required_by)
-        choice = [-1] * len(self.pre)
-        unsat = [len(p) for p in self.pre]
-        heap = [(0.0, f) for f in init]
+        """hmax of every fact and each reached operator's precondition choice (-1: unreached).
+
+        The exploration runs to the end, past the goal (as Fast Downward's): the goal zone may
+        hold facts costlier than the goal, reached by zero-cost operators, and an achiever of
+        a zone fact left unexplored would be missing from the cut, which is then no landmark
+        and the sum can exceed the optimal cost."""
+        dist = self._no_dist[:]
+        choice = self._no_choice[:]
+        unsat = self._unsat[:]
+        heap = [(0.0, f) for f in init]  # ascending facts: a heap already
         for f in init:
             dist[f] = 0.0
-        done = [False] * len(dist)
         add, required_by = self.add, self.required_by
         while heap:
             d, f = heappop(heap)
-            if done[f]:
-                continue
-            done[f] = True
-            if f == self.goal_fact:
-                break
+            if d > dist[f]:
+                continue  # stale: f was queued again at a lower cost (never at the same)
             for o in required_by[f]:
-                unsat[o] -= 1
-                if not unsat[o]:
+                u = unsat[o] - 1
+                unsat[o] = u
+                if not u:
                     choice[o] = f  # the last precondition reached is a costliest one
                     c = d + cost[o]
                     for b in add[o]:
@@ -90,13 +120,15 @@ class LmCut:
         in_zone = [False] * len(self.required_by)
         in_zone[self.goal_fact] = True
         stack = [self.goal_fact]
+        achievers, add, required_by = self.achievers, self.add, self.required_by
         while stack:
             f = stack.pop()
-            for o in self.achievers[f]:
-                p = choice[o]
-                if p >= 0 and cost[o] == 0 and not in_zone[p]:
-                    in_zone[p] = True
-                    stack.append(p)
+            for o in achievers[f]:
+                if not cost[o]:
+                    p = choice[o]
+                    if p >= 0 and not in_zone[p]:
+                        in_zone[p] = True
+                        stack.append(p)
         reached = [False] * len(self.required_by)
         cut: dict[int, None] = {}
         stack = [f for f in init if not in_zone[f]]
@@ -104,10 +136,10 @@ class LmCut:
             reached[f] = True
         while stack:
             f = stack.pop()
-            for o in self.required_by[f]:
+            for o in required_by[f]:
                 if choice[o] != f:
                     continue
-                for b in self.add[o]:
+                for b in add[o]:
                     if in_zone[b]:
                         cut[o] = None
                     elif not reached[b]:

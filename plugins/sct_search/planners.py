@@ -5,10 +5,12 @@ from __future__ import annotations
 import random
 import time
 
+from sct_sdk.budget import Budget, LimitExceeded, rss_mb
+from sct_sdk.budget import current as current_budget
 from sct_sdk.errors import SctError
 from sct_sdk.grounding import CompiledTask, SuccessorGenerator, compile_task
 from sct_sdk.model import Plan, Task
-from sct_sdk.planners import SearchResult, SolveOptions, SolveStatus
+from sct_sdk.planners import SearchResult, SolveOptions, SolveStatus, limit_result
 
 from .astar import astar
 from .elimination import eliminate_actions
@@ -93,12 +95,28 @@ class AstarSearch:
 
 def run_planner(name: str, make_search: type[LamaSearch | AstarSearch], task: Task,
                 options: SolveOptions) -> SearchResult:
-    """Compile ``task``, run its search (again with shuffled tie-breaking for ``n_plans``)."""
+    """Compile ``task``, run its search (again with shuffled tie-breaking for ``n_plans``),
+    within the run's budget (``Sct.solve`` activates it; called directly, one from
+    ``options``): phase ``grounding``, then ``search``."""
     started = time.perf_counter()
+    budget = current_budget() or Budget(options.timeout_s, options.memory_limit_mb, started=started,
+                                        memory_baseline_mb=rss_mb())
     try:
-        compiled = compile_task(task)
-    except SctError as exc:
-        return SearchResult(SolveStatus.ERROR, name, time_s=time.perf_counter() - started, message=str(exc))
+        with budget.phase("grounding"):
+            try:
+                compiled = compile_task(task)
+            except LimitExceeded:
+                raise
+            except SctError as exc:
+                return SearchResult(SolveStatus.ERROR, name, time_s=time.perf_counter() - started, message=str(exc))
+        with budget.phase("search"):
+            return _search(name, make_search, compiled, options, budget, started)
+    except LimitExceeded as exc:
+        return limit_result(exc, name, time_s=time.perf_counter() - started)
+
+
+def _search(name: str, make_search: type[LamaSearch | AstarSearch], compiled: CompiledTask,
+            options: SolveOptions, budget: Budget, started: float) -> SearchResult:
     stats = {"grounding_s": compiled.stats["grounding_s"], "operators": compiled.n_operators,
              "atoms": len(compiled.atoms)}
 
@@ -110,13 +128,13 @@ def run_planner(name: str, make_search: type[LamaSearch | AstarSearch], task: Ta
     if not compiled.goal_reachable:
         return result(SolveStatus.UNSOLVABLE, "the goal is unreachable even ignoring delete effects")
     successors = SuccessorGenerator(compiled)
-    limits = Limits(options.timeout_s, options.memory_limit_mb, len(compiled.atoms), started)
+    limits = Limits(options.timeout_s, options.memory_limit_mb, len(compiled.atoms), started, budget)
     search = make_search(compiled, successors, stats)
     outcome = search.run(limits)
     stats["evaluations"] = search.evaluations
     if outcome.stopped:
         return result(outcome.stopped.status, outcome.stopped.message, expanded=outcome.expanded,
-                      generated=outcome.generated)
+                      generated=outcome.generated, phase=outcome.stopped.phase)
     if outcome.goal is None:
         return result(SolveStatus.UNSOLVABLE, "the reachable state space holds no goal state",
                       expanded=outcome.expanded, generated=outcome.generated)

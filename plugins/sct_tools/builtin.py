@@ -128,17 +128,25 @@ def domain_json(domain: Domain) -> dict[str, Any]:
     def params(parameters: tuple[Parameter, ...]) -> list[dict[str, Any]]:
         return [{"name": p.name, "type": p.type if isinstance(p.type, str) else list(p.type)} for p in parameters]
 
-    return {
+    def action(a) -> dict[str, Any]:
+        out = {"name": a.name, "parameters": params(a.parameters), "precondition": a.precondition.literals(),
+               "add": [str(x) for x in a.add], "delete": [str(x) for x in a.delete]}
+        if a.conditional:  # ADL: forall/when effects, in PDDL syntax
+            out["conditional"] = [str(e) for e in a.conditional]
+        return out
+
+    out = {
         "name": domain.name,
         "requirements": list(domain.requirements),
         "types": dict(domain.types),
         "constants": dict(domain.constants),
         "predicates": [{"name": p.name, "arity": p.arity, "parameters": params(p.parameters)}
                        for p in domain.predicates.values()],
-        "actions": [{"name": a.name, "parameters": params(a.parameters), "precondition": a.precondition.literals(),
-                     "add": [str(x) for x in a.add], "delete": [str(x) for x in a.delete]}
-                    for a in domain.actions.values()],
+        "actions": [action(a) for a in domain.actions.values()],
     }
+    if domain.axioms:  # ADL: the (:derived ...) rules, in PDDL syntax
+        out["derived"] = [str(a) for a in domain.axioms]
+    return out
 
 
 def perceive_tool(sct: Sct) -> Tool:

@@ -3,6 +3,11 @@
 Names are normalised to lower case (PDDL is case-insensitive and plans written by language
 models are not careful about case).  Every atom is interned, so states are frozensets of
 shared ``Atom`` objects and all set operations reuse the hashes stored in the sets.
+
+A STRIPS schema grounds to a :class:`GroundAction` (set operations only).  An ADL schema (formula
+preconditions, conditional effects) grounds to an :class:`AdlAction`: the same literal part,
+plus its formula conjuncts and conditional effects with the step's arguments substituted
+once, evaluated per state by :mod:`sct_sdk.formulas`.
 """
 
 from __future__ import annotations
@@ -10,7 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sct_sdk.errors import clip
-from sct_sdk.model import ActionSchema, Atom, Condition, Task, is_variable
+from sct_sdk.formulas import (
+    EMPTY_BINDING, AtomIndex, AxiomProgram, Join, ObjectIndex, ObjectsOf, TypeSets, conjuncts_of, holds, lower, lower_axiom,
+    lower_effect, substitute, why_not,
+)
+from sct_sdk.model import ActionSchema, Atom, Condition, ConditionalEffect, Formula, Parameter, Task, is_variable
 from sct_sdk.validators import FailureKind
 
 #: a template term: an index into the step's arguments, or a constant.
@@ -43,6 +52,59 @@ class GroundAction:
 
 
 @dataclass(frozen=True, slots=True)
+class GroundEffect:
+    """A conditional effect of one step: the step's arguments substituted, its own variables
+    left; ``join`` reads the bindings worth trying off the state (see :class:`Join`)."""
+
+    parameters: tuple[Parameter, ...]
+    condition: Formula | None
+    add: tuple[Atom, ...]
+    delete: tuple[Atom, ...]
+    join: Join
+
+
+@dataclass(frozen=True, slots=True)
+class AdlAction(GroundAction):
+    """A ground ADL action: the literal part of :class:`GroundAction` plus ground formula
+    conjuncts (``formulas``) and conditional effects, evaluated against a state."""
+
+    formulas: tuple[Formula, ...] = ()
+    effects: tuple[GroundEffect, ...] = ()
+    #: the predicates the effects' joins read from a state.
+    joined: frozenset[str] = frozenset()
+
+    def applicable(self, state: frozenset[Atom], objects_of: ObjectsOf) -> bool:
+        """True when the whole precondition holds in ``state`` (derived atoms included)."""
+        if self.static_failures or not self.pre <= state or not state.isdisjoint(self.neg):
+            return False
+        for f in self.formulas:
+            if not holds(f, state, EMPTY_BINDING, objects_of):
+                return False
+        return True
+
+    def unsatisfied_formulas(self, state: frozenset[Atom], objects_of: ObjectsOf) -> tuple[str, ...]:
+        """For each formula conjunct that fails in ``state``, the sub-formula that makes it fail."""
+        texts = (why_not(f, state, EMPTY_BINDING, objects_of) for f in self.formulas)
+        return tuple(t for t in texts if t is not None)
+
+    def fired(self, state: frozenset[Atom], objects_of: ObjectsOf, sets: TypeSets
+              ) -> tuple[frozenset[Atom], frozenset[Atom]]:
+        """``(add, delete)`` in ``state`` (the state before the step): plain effects and every
+        conditional effect, for each binding of its variables whose condition holds."""
+        if not self.effects:
+            return self.add, self.delete
+        add, delete = set(self.add), set(self.delete)
+        index = AtomIndex(state, self.joined)
+        for effect in self.effects:
+            condition = effect.condition
+            for b in effect.join.bindings(index, objects_of, sets):
+                if condition is None or holds(condition, state, b, objects_of):
+                    add.update(a.substitute(b) for a in effect.add)
+                    delete.update(a.substitute(b) for a in effect.delete)
+        return frozenset(add), frozenset(delete)
+
+
+@dataclass(frozen=True, slots=True)
 class Rejection:
     """A step that names no applicable ground action whatever the state."""
 
@@ -64,6 +126,9 @@ class SchemaTemplate:
     add: tuple[AtomTemplate, ...]
     delete: tuple[AtomTemplate, ...]
     cost: float | AtomTemplate
+    #: ADL: formula conjuncts of the precondition and conditional effects (lower case, lifted).
+    formulas: tuple[Formula, ...] = ()
+    conditional: tuple[ConditionalEffect, ...] = ()
 
 
 def _lower_atom(atom: Atom) -> Atom:
@@ -98,6 +163,21 @@ def _compile_schema(schema: ActionSchema, unit_cost: float) -> SchemaTemplate:
         add=tuple(_template(a, index) for a in schema.add),
         delete=tuple(_template(a, index) for a in schema.delete),
         cost=unit_cost if cost is None else (float(cost) if not isinstance(cost, Atom) else _template(cost, index)),
+        formulas=tuple(lower(f) for f in pre.formulas),
+        conditional=tuple(lower_effect(e) for e in schema.conditional),
+    )
+
+
+def _ground_effect(effect: ConditionalEffect, binding: dict[str, str]) -> GroundEffect:
+    own = {p.name for p in effect.parameters}
+    outer = {k: v for k, v in binding.items() if k not in own}
+    condition = substitute(effect.condition.formula(), outer) if effect.condition else None
+    return GroundEffect(
+        effect.parameters,
+        condition,
+        tuple(a.substitute(outer) for a in effect.add),
+        tuple(a.substitute(outer) for a in effect.delete),
+        Join(effect.parameters, conjuncts_of(condition)),
     )
 
 
@@ -125,9 +205,22 @@ class CompiledTask:
             tuple(self.intern(_lower_atom(a)) for a in goal.negative),
             tuple((x.lower(), y.lower()) for x, y in goal.equal),
             tuple((x.lower(), y.lower()) for x, y in goal.not_equal),
+            tuple(lower(f) for f in goal.formulas),
         )
+        #: True when the task needs the formula path (ADL schemas, axioms, a goal with formulas).
+        self.adl = bool(domain.axioms or goal.formulas or any(s.formulas or s.conditional for s in self.schemas.values()))
+        #: objects of each type (lower case), for quantifiers; ``None`` for a STRIPS task.
+        self.objects_of: ObjectIndex | None = ObjectIndex.of(task, lower=True) if self.adl else None
+        #: the same as sets, for checking the type of an object a join reads off a state.
+        self.type_sets = TypeSets(self.objects_of) if self.adl else None
+        #: the domain's axioms, stratified (``None`` without axioms); ``derive(state)`` closes a state.
+        self.axioms = AxiomProgram(tuple(lower_axiom(a) for a in domain.axioms)) if domain.axioms else None
         #: (step name, step args) as written -> its ground action or rejection; see ``ground``.
         self.cache: dict[tuple[str, tuple[str, ...]], GroundAction | Rejection] = {}
+
+    def derive(self, state: frozenset[Atom]) -> frozenset[Atom]:
+        """``state`` with its derived atoms (``state`` itself without axioms)."""
+        return state if self.axioms is None else self.axioms(state, self.objects_of)
 
     def intern(self, atom: Atom) -> Atom:
         """The shared instance of ``atom``."""
@@ -187,15 +280,25 @@ class CompiledTask:
             cost = self.function_values[term]
         pre_order = tuple(dict.fromkeys(self._atom(t, args) for t in schema.pre))
         neg_order = tuple(dict.fromkeys(self._atom(t, args) for t in schema.neg))
-        return GroundAction(
-            pre=frozenset(pre_order),
-            neg=frozenset(neg_order),
-            add=frozenset(self._atom(t, args) for t in schema.add),
-            delete=frozenset(self._atom(t, args) for t in schema.delete),
-            cost=cost,
-            pre_order=pre_order,
-            neg_order=neg_order,
-            static_failures=static_failures,
+        fields = {
+            "pre": frozenset(pre_order),
+            "neg": frozenset(neg_order),
+            "add": frozenset(self._atom(t, args) for t in schema.add),
+            "delete": frozenset(self._atom(t, args) for t in schema.delete),
+            "cost": cost,
+            "pre_order": pre_order,
+            "neg_order": neg_order,
+            "static_failures": static_failures,
+        }
+        if not (schema.formulas or schema.conditional):
+            return GroundAction(**fields)
+        binding = {variable: arg for (variable, _), arg in zip(schema.parameters, args)}
+        effects = tuple(_ground_effect(e, binding) for e in schema.conditional)
+        return AdlAction(
+            **fields,
+            formulas=tuple(substitute(f, binding) for f in schema.formulas),
+            effects=effects,
+            joined=frozenset().union(*(e.join.predicates for e in effects)),
         )
 
     def _suggestion(self, name: str) -> str:

@@ -16,11 +16,12 @@ concatenation.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import product
 from operator import itemgetter
 
+from ..budget import check
 from ..model import ActionSchema, Atom, Task, is_variable
 
 #: A ground atom as a plain tuple ``(predicate, arg, ...)``: cheap to hash and compare.
@@ -47,8 +48,11 @@ def key_getter(positions: tuple[int, ...]) -> Callable[[tuple], object]:
 
 
 def fluent_predicates(task: Task) -> frozenset[str]:
-    """Predicates some action adds or deletes; the others are static."""
-    return frozenset(a.predicate for s in task.domain.actions.values() for a in (*s.add, *s.delete))
+    """Predicates some action adds or deletes, conditionally or not; the others are static
+    (derived predicates are neither: see ``Domain.derived``)."""
+    out = {a.predicate for s in task.domain.actions.values() for a in (*s.add, *s.delete)}
+    out.update(a.predicate for s in task.domain.actions.values() for e in s.conditional for a in (*e.add, *e.delete))
+    return frozenset(out)
 
 
 class _FactIndex:
@@ -147,6 +151,7 @@ class _Trigger:
                 return []
         partial = [self.prefix + start]
         for step in self.steps:
+            check()  # one new fact may extend to very many partial bindings
             table, key, checks, out = step.table, step.key, step.checks, []
             for binding in partial:
                 candidates = table.get(key(binding))
@@ -209,6 +214,7 @@ class _SchemaGrounder:
         if self.unbound:
             filled = []
             for args in args_list:
+                check()  # the product over the unbound parameters' types may be large
                 for values in product(*(objs for _, objs in self.unbound)):
                     row = list(args)
                     for (k, _), value in zip(self.unbound, values):
@@ -242,19 +248,25 @@ def _objects_by_type(task: Task):
     return objects_of
 
 
-def reachable(task: Task) -> tuple[dict[str, dict[tuple, None]], dict[str, list[tuple[str, ...]]]]:
+def reachable(task: Task, schemas: Sequence[ActionSchema] | None = None, fluents: frozenset[str] | None = None,
+              ) -> tuple[dict[str, dict[tuple, None]], dict[str, list[tuple[str, ...]]]]:
     """Relaxed-reachable facts (per predicate, their argument tuples) and, per schema, its
-    reachable parameter tuples."""
-    fluents = fluent_predicates(task)
+    reachable parameter tuples.
+
+    ``schemas`` default to the domain's actions; a grounder of ADL passes STRIPS-shaped rules
+    instead (conditional effects and axioms as schemas of their own, see ``compile``), and
+    ``fluents``, the predicates those rules can make true (the others are static).
+    """
+    schemas = list(task.domain.actions.values()) if schemas is None else schemas
+    fluents = fluent_predicates(task) if fluents is None else fluents
     static_preds = frozenset(task.domain.predicates) - fluents
     init = [(a.predicate, a.args) for a in task.problem.init]
     static_init = {(p, *args) for p, args in init if p not in fluents}
     objects_of = _objects_by_type(task)
     universe = frozenset(task.objects) | {t for _, args in init for t in args} | {
-        t for s in task.domain.actions.values() for a in s.add for t in a.args if not is_variable(t)}
+        t for s in schemas for a in s.add for t in a.args if not is_variable(t)}
     index = _FactIndex()
-    grounders = [_SchemaGrounder(s, objects_of, universe, static_init, static_preds, index)
-                 for s in task.domain.actions.values()]
+    grounders = [_SchemaGrounder(s, objects_of, universe, static_init, static_preds, index) for s in schemas]
     seen: dict[str, dict[tuple, None]] = {}
     queue: list[tuple[str, tuple]] = []
     found: dict[str, dict[tuple[str, ...], None]] = {g.schema.name: {} for g in grounders}
@@ -289,6 +301,7 @@ def reachable(task: Task) -> tuple[dict[str, dict[tuple, None]], dict[str, list[
             triggered_by.setdefault(predicate, []).extend((g, t) for t in triggers)
     head = 0
     while head < len(queue):
+        check()
         predicate, args = queue[head]
         head += 1
         index.add(predicate, args)
