@@ -83,6 +83,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.quick:
         args.limit = 5.0
     sct = Sct()
+    args.corpus = args.corpus.resolve()  # the peers run in private working directories
     entries = json.loads((args.corpus / "manifest.json").read_text())
 
     def run(entry: dict) -> tuple[dict, Outcome, Outcome]:

@@ -8,6 +8,7 @@ semantics by breadth-first search over the compiled task.
 from __future__ import annotations
 
 from collections import deque
+from pathlib import Path
 
 import pytest
 
@@ -37,6 +38,7 @@ from sct_sdk.model import (
 )
 
 P = Parameter
+REPO = Path(__file__).resolve().parents[1]
 
 
 def A(predicate: str, *args: str) -> Atom:
@@ -266,3 +268,36 @@ def test_incremental_derivation_on_corpus_axioms(name, ipc_corpus):
     c = compile_task(Sct().load_task(root / name.split("/")[0] / "domain.pddl", root / name))
     assert c.axiom_layers
     assert sum(random_walk_agrees_with_full_derivation(c, seed, 25) for seed in range(3)) > 0
+
+
+def naive_derive(c: CompiledTask, state: int) -> int:
+    """Derived atoms by the textbook fixpoint: every rule of a stratum until nothing changes."""
+    state &= ~c.derived_mask
+    for layer in c.axiom_layers:
+        while True:
+            before = state
+            for body, body_neg, head in layer.rules:
+                if state & body == body and not state & body_neg:
+                    state |= head
+            if state == before:
+                break
+    return state
+
+
+@pytest.mark.parametrize("problem", ["blocks-axioms/p03.pddl", "power/p03.pddl", "signals/p02.pddl"])
+def test_counting_fixpoint_equals_the_textbook_fixpoint(problem):
+    import random
+
+    from sct_sdk import Sct
+
+    root = REPO / "corpus/adl-derived"
+    c = compile_task(Sct().load_task(root / problem.split("/")[0] / "domain.pddl", root / problem))
+    assert any(layer.recursive for layer in c.axiom_layers) or problem.startswith("signals")
+    successors, rng = SuccessorGenerator(c), random.Random(7)
+    state = c.init
+    for _ in range(60):
+        assert c.derive(state) == naive_derive(c, state) == state
+        ops = successors.applicable(state)
+        if not ops:
+            break
+        state = c.apply(rng.choice(ops), state)

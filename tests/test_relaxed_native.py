@@ -174,3 +174,64 @@ def test_landmark_count_matches_its_definition(sct, domain, problem):
         assert value == reference_hlm(landmarks, accepted, state)
         values.add(value)
     assert len(values) > 2
+
+
+def _native_successors(compiled, monkeypatch):
+    monkeypatch.delenv("SCT_PURE_PYTHON", raising=False)
+    relaxed = RelaxedExploration(compiled)
+    assert relaxed.native_successors is not None
+    return relaxed, relaxed.native_successors
+
+
+def assert_same_successors(compiled, relaxed, native, rng) -> int:
+    """The C successor generator lists the Python one's operators; on a STRIPS task its
+    lookahead follows the Python lookahead step by step."""
+    from sct_search.lookahead import relaxed_plan_lookahead
+
+    successors, n_bytes, steps = SuccessorGenerator(compiled), max(1, (len(compiled.atoms) + 7) // 8), 0
+    for state in sample_states(compiled, rng):
+        packed = state.to_bytes(n_bytes, "little")
+        assert native.applicable(packed) == successors.applicable(state), f"state {state:#x}"
+        if compiled.is_strips and relaxed.ff(state) != INFINITY:
+            path = native.lookahead(packed, relaxed.relaxed_plan)
+            assert path == relaxed_plan_lookahead(compiled, relaxed, state)
+            steps += len(path)
+    return steps
+
+
+@needs_native
+@pytest.mark.parametrize("domain, problem", PROBLEMS, ids=[p for _, p in PROBLEMS])
+def test_native_successors_and_lookahead_match_python_on_the_corpus(sct, monkeypatch, domain, problem):
+    compiled = compile_task(sct.load_task(CORPUS / domain, CORPUS / problem))
+    relaxed, native = _native_successors(compiled, monkeypatch)
+    assert assert_same_successors(compiled, relaxed, native, random.Random(problem)) > 0
+
+
+@needs_native
+@pytest.mark.parametrize("n, seed", [(5, 1), (20, 4)])
+def test_native_successors_match_python_on_random_blocks(sct, monkeypatch, n, seed):
+    compiled = compile_task(_blocks_task(sct, n, seed))
+    relaxed, native = _native_successors(compiled, monkeypatch)
+    assert assert_same_successors(compiled, relaxed, native, random.Random(seed)) > 0
+
+
+@needs_native
+@pytest.mark.parametrize("domain, problem", [("psr-small/p01-domain.pddl", "psr-small/p01-s2-n1-l2-f50.pddl"),
+                                             ("openstacks-opt08-adl/domain.pddl", "openstacks-opt08-adl/p01.pddl")])
+def test_native_successors_match_python_on_adl_tasks(sct, monkeypatch, domain, problem):
+    adl = CORPUS.parent / "ipc-adl"
+    if not (adl / problem).exists():
+        pytest.skip("the ADL corpus (shared/corpus/ipc-adl) is not here")
+    compiled = compile_task(sct.load_task(adl / domain, adl / problem))
+    relaxed, native = _native_successors(compiled, monkeypatch)
+    assert_same_successors(compiled, relaxed, native, random.Random(problem))
+
+
+@needs_native
+def test_native_successors_reject_a_state_of_the_wrong_size(sct, monkeypatch):
+    compiled = compile_task(_blocks_task(sct, 4, 1))
+    _, native = _native_successors(compiled, monkeypatch)
+    with pytest.raises(ValueError, match="state must be"):
+        native.applicable(b"\x00" * 200)
+    with pytest.raises(ValueError, match="state must be"):
+        native.lookahead(b"\x00" * 200, [])

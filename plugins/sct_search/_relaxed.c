@@ -722,15 +722,419 @@ static PyTypeObject ExplorationType = {
     .tp_methods = Exploration_methods,
 };
 
+/* ---------------------------------------------------------------------------------------
+ * Successors: the applicable operators of a state (sct_sdk.grounding.SuccessorGenerator's
+ * trie over positive preconditions, most shared atom first, negative preconditions checked
+ * at the leaves) and the relaxed-plan lookahead of a STRIPS task (lookahead.py), over the
+ * task's real operators.  Results are those of the Python code: applicable operators sorted
+ * by index, the lookahead's (operator, state) steps in the same order.
+ */
+
+typedef struct {
+    PyObject_HEAD
+    Py_ssize_t n_atoms, n_bytes, n_ops, n_relaxed, n_nodes;
+    Py_ssize_t *pre_start, *neg_start, *add_start, *del_start, *member_start;
+    int *pre, *neg, *add, *del, *members;
+    int *sorted_ops;                 /* operators in trie order; node n ends ops [op_lo[n], op_hi[n]) */
+    Py_ssize_t *op_lo, *op_hi, *child_start; /* child_start: n_nodes + 1 */
+    int *child_atom, *child_node;
+    int *out, *stack, *pending;
+    unsigned char *work, *before;
+} Successors;
+
+static void Successors_free(Successors *self) {
+    void **ptrs[] = {(void **)&self->pre_start, (void **)&self->neg_start, (void **)&self->add_start,
+                     (void **)&self->del_start, (void **)&self->member_start, (void **)&self->pre,
+                     (void **)&self->neg, (void **)&self->add, (void **)&self->del, (void **)&self->members,
+                     (void **)&self->sorted_ops, (void **)&self->op_lo, (void **)&self->op_hi,
+                     (void **)&self->child_start, (void **)&self->child_atom, (void **)&self->child_node,
+                     (void **)&self->out, (void **)&self->stack, (void **)&self->pending,
+                     (void **)&self->work, (void **)&self->before};
+    for (size_t i = 0; i < sizeof(ptrs) / sizeof(ptrs[0]); i++) {
+        PyMem_Free(*ptrs[i]);
+        *ptrs[i] = NULL;
+    }
+    self->n_nodes = 0;
+}
+
+static void Successors_dealloc(Successors *self) {
+    Successors_free(self);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+/* The set bits of a non-negative int (an atom mask) below n_atoms, appended to CSR data. */
+static int mask_bits(PyObject *mask, Py_ssize_t n_atoms, unsigned char *buf, Py_ssize_t n_bytes, int *data,
+                     Py_ssize_t *pos) {
+    if (!PyLong_Check(mask)) {
+        PyErr_SetString(PyExc_TypeError, "masks must be ints");
+        return -1;
+    }
+    int zero = PyObject_Not(mask);
+    if (zero < 0)
+        return -1;
+    if (zero)
+        return 0;
+    if (_PyLong_AsByteArray((PyLongObject *)mask, buf, (size_t)n_bytes, 1, 0) < 0)
+        return -1;
+    for (Py_ssize_t j = 0; j < n_bytes; j++) {
+        unsigned int b = buf[j];
+        for (int i = 0; b; i++, b >>= 1)
+            if (b & 1) {
+                Py_ssize_t atom = 8 * j + i;
+                if (atom >= n_atoms) {
+                    PyErr_SetString(PyExc_ValueError, "mask has a bit beyond the task's atoms");
+                    return -1;
+                }
+                data[(*pos)++] = (int)atom;
+            }
+    }
+    return 0;
+}
+
+/* CSR atom lists from a sequence of atom masks. */
+static int flatten_masks(PyObject *seq, Py_ssize_t n, Py_ssize_t n_atoms, Py_ssize_t n_bytes, Py_ssize_t **start,
+                         int **data) {
+    unsigned char *buf = alloc(n_bytes, 1);
+    *start = alloc(n + 1, sizeof(Py_ssize_t));
+    if (buf == NULL || *start == NULL) {
+        PyMem_Free(buf);
+        return -1;
+    }
+    Py_ssize_t cap = 64, pos = 0;
+    *data = alloc(cap, sizeof(int));
+    if (*data == NULL) {
+        PyMem_Free(buf);
+        return -1;
+    }
+    for (Py_ssize_t i = 0; i < n; i++) {
+        (*start)[i] = pos;
+        if (cap - pos < n_atoms) { /* room for every atom of one mask */
+            Py_ssize_t grown_cap = 2 * cap > pos + n_atoms ? 2 * cap : pos + n_atoms;
+            int *grown = PyMem_Realloc(*data, (size_t)grown_cap * sizeof(int));
+            if (grown == NULL) {
+                PyErr_NoMemory();
+                PyMem_Free(buf);
+                return -1;
+            }
+            *data = grown;
+            cap = grown_cap;
+        }
+        if (mask_bits(PySequence_Fast_GET_ITEM(seq, i), n_atoms, buf, n_bytes, *data, &pos) < 0) {
+            PyMem_Free(buf);
+            return -1;
+        }
+    }
+    (*start)[n] = pos;
+    PyMem_Free(buf);
+    return 0;
+}
+
+/* qsort context for the trie order (the GIL serialises callers) */
+static const Py_ssize_t *trie_pre_start;
+static const int *trie_pre;
+
+static int cmp_pre_seq(const void *a, const void *b) {
+    int x = *(const int *)a, y = *(const int *)b;
+    Py_ssize_t i = trie_pre_start[x], ie = trie_pre_start[x + 1], j = trie_pre_start[y], je = trie_pre_start[y + 1];
+    for (; i < ie && j < je; i++, j++)
+        if (trie_pre[i] != trie_pre[j])
+            return trie_pre[i] < trie_pre[j] ? -1 : 1;
+    if ((i < ie) != (j < je))
+        return i < ie ? 1 : -1; /* a prefix first */
+    return (x > y) - (x < y);
+}
+
+static Py_ssize_t *rank_of_atom; /* build_trie's: per atom its rank (most shared first) */
+static const Py_ssize_t *atom_count_ctx; /* sort context: per atom, how many operators need it */
+
+static int cmp_atoms_by_count(const void *a, const void *b) {
+    int x = *(const int *)a, y = *(const int *)b;
+    if (atom_count_ctx[x] != atom_count_ctx[y])
+        return atom_count_ctx[x] > atom_count_ctx[y] ? -1 : 1;
+    return (x > y) - (x < y);
+}
+
+static int build_trie(Successors *self) {
+    Py_ssize_t na = self->n_atoms, no = self->n_ops, total = self->pre_start[no];
+    Py_ssize_t *count = alloc(na, sizeof(Py_ssize_t));
+    int *order = alloc(na, sizeof(int));
+    rank_of_atom = alloc(na, sizeof(Py_ssize_t));
+    int *ranked = alloc(total, sizeof(int)); /* per operator, its atoms as ranks, sorted */
+    Py_ssize_t *queue_lo = alloc(total + 1, sizeof(Py_ssize_t)), *queue_hi = alloc(total + 1, sizeof(Py_ssize_t));
+    Py_ssize_t *queue_depth = alloc(total + 1, sizeof(Py_ssize_t));
+    int rc = -1;
+    if (!count || !order || !rank_of_atom || !ranked || !queue_lo || !queue_hi || !queue_depth)
+        goto done;
+    for (Py_ssize_t k = 0; k < total; k++)
+        count[self->pre[k]]++;
+    for (Py_ssize_t a = 0; a < na; a++)
+        order[a] = (int)a;
+    atom_count_ctx = count;
+    qsort(order, (size_t)na, sizeof(int), cmp_atoms_by_count);
+    for (Py_ssize_t r = 0; r < na; r++)
+        rank_of_atom[order[r]] = r;
+    for (Py_ssize_t k = 0; k < total; k++)
+        ranked[k] = (int)rank_of_atom[self->pre[k]];
+    for (Py_ssize_t o = 0; o < no; o++)
+        qsort(ranked + self->pre_start[o], (size_t)(self->pre_start[o + 1] - self->pre_start[o]), sizeof(int),
+              cmp_int);
+    self->sorted_ops = alloc(no, sizeof(int));
+    self->op_lo = alloc(total + 1, sizeof(Py_ssize_t));
+    self->op_hi = alloc(total + 1, sizeof(Py_ssize_t));
+    self->child_start = alloc(total + 2, sizeof(Py_ssize_t));
+    self->child_atom = alloc(total, sizeof(int));
+    self->child_node = alloc(total, sizeof(int));
+    self->stack = alloc(total + 1, sizeof(int));
+    if (!self->sorted_ops || !self->op_lo || !self->op_hi || !self->child_start || !self->child_atom ||
+        !self->child_node || !self->stack)
+        goto done;
+    for (Py_ssize_t o = 0; o < no; o++)
+        self->sorted_ops[o] = (int)o;
+    trie_pre_start = self->pre_start;
+    trie_pre = ranked;
+    qsort(self->sorted_ops, (size_t)no, sizeof(int), cmp_pre_seq);
+    /* breadth first: node ids in the order their parents list them, children contiguous */
+    Py_ssize_t n_nodes = 1, n_children = 0;
+    queue_lo[0] = 0, queue_hi[0] = no, queue_depth[0] = 0;
+    for (Py_ssize_t node = 0; node < n_nodes; node++) {
+        Py_ssize_t lo = queue_lo[node], hi = queue_hi[node], depth = queue_depth[node];
+        Py_ssize_t i = lo;
+        while (i < hi && self->pre_start[self->sorted_ops[i] + 1] - self->pre_start[self->sorted_ops[i]] == depth)
+            i++;
+        self->op_lo[node] = lo;
+        self->op_hi[node] = i;
+        self->child_start[node] = n_children;
+        while (i < hi) {
+            int r = ranked[self->pre_start[self->sorted_ops[i]] + depth];
+            Py_ssize_t j = i + 1;
+            while (j < hi && ranked[self->pre_start[self->sorted_ops[j]] + depth] == r)
+                j++;
+            self->child_atom[n_children] = order[r];
+            self->child_node[n_children++] = (int)n_nodes;
+            queue_lo[n_nodes] = i, queue_hi[n_nodes] = j, queue_depth[n_nodes] = depth + 1;
+            n_nodes++;
+            i = j;
+        }
+    }
+    self->child_start[n_nodes] = n_children;
+    self->n_nodes = n_nodes;
+    rc = 0;
+done:
+    PyMem_Free(count);
+    PyMem_Free(order);
+    PyMem_Free(rank_of_atom);
+    rank_of_atom = NULL;
+    PyMem_Free(ranked);
+    PyMem_Free(queue_lo);
+    PyMem_Free(queue_hi);
+    PyMem_Free(queue_depth);
+    return rc;
+}
+
+static int Successors_init(Successors *self, PyObject *args, PyObject *kwds) {
+    static char *kwlist[] = {"n_atoms", "pre_atoms", "neg", "add_atoms", "delete", "members", NULL};
+    Py_ssize_t n_atoms;
+    PyObject *pre, *neg, *add, *del, *members;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "nOOOOO", kwlist, &n_atoms, &pre, &neg, &add, &del, &members))
+        return -1;
+    if (n_atoms < 0) {
+        PyErr_SetString(PyExc_ValueError, "n_atoms must not be negative");
+        return -1;
+    }
+    Successors_free(self);
+    PyObject *fast[5] = {NULL, NULL, NULL, NULL, NULL};
+    PyObject *inputs[5] = {pre, neg, add, del, members};
+    int rc = -1;
+    for (int i = 0; i < 5; i++)
+        if ((fast[i] = PySequence_Fast(inputs[i], "a sequence is required")) == NULL)
+            goto done;
+    self->n_atoms = n_atoms;
+    self->n_bytes = n_atoms > 0 ? (n_atoms + 7) / 8 : 1;
+    self->n_ops = PySequence_Fast_GET_SIZE(fast[0]);
+    self->n_relaxed = PySequence_Fast_GET_SIZE(fast[4]);
+    if (PySequence_Fast_GET_SIZE(fast[1]) != self->n_ops || PySequence_Fast_GET_SIZE(fast[2]) != self->n_ops ||
+        PySequence_Fast_GET_SIZE(fast[3]) != self->n_ops) {
+        PyErr_SetString(PyExc_ValueError, "pre_atoms, neg, add_atoms and delete differ in length");
+        goto done;
+    }
+    if (flatten(fast[0], self->n_ops, n_atoms, &self->pre_start, &self->pre, "pre_atoms") < 0 ||
+        flatten(fast[2], self->n_ops, n_atoms, &self->add_start, &self->add, "add_atoms") < 0 ||
+        flatten(fast[4], self->n_relaxed, self->n_ops, &self->member_start, &self->members, "members") < 0 ||
+        flatten_masks(fast[1], self->n_ops, n_atoms, self->n_bytes, &self->neg_start, &self->neg) < 0 ||
+        flatten_masks(fast[3], self->n_ops, n_atoms, self->n_bytes, &self->del_start, &self->del) < 0)
+        goto done;
+    self->out = alloc(self->n_ops, sizeof(int));
+    self->pending = alloc(self->n_relaxed, sizeof(int));
+    self->work = alloc(self->n_bytes, 1);
+    self->before = alloc(self->n_bytes, 1);
+    if (!self->out || !self->pending || !self->work || !self->before)
+        goto done;
+    rc = build_trie(self);
+done:
+    for (int i = 0; i < 5; i++)
+        Py_XDECREF(fast[i]);
+    return rc;
+}
+
+static const unsigned char *state_bytes(Successors *self, PyObject *state) {
+    if (self->out == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "Successors not initialised");
+        return NULL;
+    }
+    if (!PyBytes_Check(state) || PyBytes_GET_SIZE(state) != self->n_bytes) {
+        PyErr_Format(PyExc_ValueError, "state must be %zd bytes", self->n_bytes);
+        return NULL;
+    }
+    return (const unsigned char *)PyBytes_AS_STRING(state);
+}
+
+#define HOLDS(bytes, atom) ((bytes)[(atom) >> 3] >> ((atom) & 7) & 1)
+
+static inline int applies(const Successors *self, const unsigned char *s, int o, int check_pre) {
+    if (check_pre)
+        for (Py_ssize_t k = self->pre_start[o]; k < self->pre_start[o + 1]; k++)
+            if (!HOLDS(s, self->pre[k]))
+                return 0;
+    for (Py_ssize_t k = self->neg_start[o]; k < self->neg_start[o + 1]; k++)
+        if (HOLDS(s, self->neg[k]))
+            return 0;
+    return 1;
+}
+
+static PyObject *Successors_applicable(Successors *self, PyObject *state) {
+    const unsigned char *s = state_bytes(self, state);
+    if (s == NULL)
+        return NULL;
+    Py_ssize_t n_out = 0, top = 0;
+    if (self->n_nodes)
+        self->stack[top++] = 0;
+    while (top) {
+        int node = self->stack[--top];
+        for (Py_ssize_t i = self->op_lo[node]; i < self->op_hi[node]; i++) {
+            int o = self->sorted_ops[i];
+            if (applies(self, s, o, 0))
+                self->out[n_out++] = o;
+        }
+        for (Py_ssize_t c = self->child_start[node]; c < self->child_start[node + 1]; c++)
+            if (HOLDS(s, self->child_atom[c]))
+                self->stack[top++] = self->child_node[c];
+    }
+    qsort(self->out, (size_t)n_out, sizeof(int), cmp_int);
+    return int_list(self->out, n_out);
+}
+
+static PyObject *long_from_state(const unsigned char *bytes, Py_ssize_t n) {
+#if PY_VERSION_HEX >= 0x030D0000
+    return PyLong_FromUnsignedNativeBytes(bytes, (size_t)n, Py_ASNATIVEBYTES_LITTLE_ENDIAN);
+#else
+    return _PyLong_FromByteArray(bytes, (size_t)n, 1, 0);
+#endif
+}
+
+/* lookahead.relaxed_plan_lookahead for a STRIPS task: the relaxed plan's operators (relaxed
+ * ones, members given at construction) applied in level order while any applies. */
+static PyObject *Successors_lookahead(Successors *self, PyObject *args) {
+    PyObject *state, *plan;
+    if (!PyArg_ParseTuple(args, "OO", &state, &plan))
+        return NULL;
+    const unsigned char *s = state_bytes(self, state);
+    if (s == NULL)
+        return NULL;
+    PyObject *fast = PySequence_Fast(plan, "the relaxed plan must be a sequence");
+    if (fast == NULL)
+        return NULL;
+    Py_ssize_t n = PySequence_Fast_GET_SIZE(fast);
+    if (n > self->n_relaxed) {
+        Py_DECREF(fast);
+        PyErr_SetString(PyExc_ValueError, "relaxed plan longer than the relaxed operators");
+        return NULL;
+    }
+    for (Py_ssize_t k = 0; k < n; k++) {
+        long r = PyLong_AsLong(PySequence_Fast_GET_ITEM(fast, k));
+        if (r == -1 && PyErr_Occurred()) {
+            Py_DECREF(fast);
+            return NULL;
+        }
+        if (r < 0 || r >= self->n_relaxed) {
+            Py_DECREF(fast);
+            PyErr_SetString(PyExc_ValueError, "relaxed operator out of range");
+            return NULL;
+        }
+        self->pending[k] = (int)r;
+    }
+    Py_DECREF(fast);
+    PyObject *path = PyList_New(0);
+    if (path == NULL)
+        return NULL;
+    unsigned char *w = self->work;
+    memcpy(w, s, (size_t)self->n_bytes);
+    Py_ssize_t left = n;
+    while (1) {
+        Py_ssize_t k;
+        int op = -1;
+        for (k = 0; k < left && op < 0; k++) {
+            int r = self->pending[k];
+            for (Py_ssize_t m = self->member_start[r]; m < self->member_start[r + 1]; m++)
+                if (applies(self, w, self->members[m], 1)) {
+                    op = self->members[m];
+                    break;
+                }
+        }
+        if (op < 0)
+            return path;
+        k--; /* the loop stepped past it */
+        memmove(self->pending + k, self->pending + k + 1, (size_t)(left - k - 1) * sizeof(int));
+        left--;
+        memcpy(self->before, w, (size_t)self->n_bytes);
+        for (Py_ssize_t d = self->del_start[op]; d < self->del_start[op + 1]; d++)
+            w[self->del[d] >> 3] &= (unsigned char)~(1u << (self->del[d] & 7));
+        for (Py_ssize_t a = self->add_start[op]; a < self->add_start[op + 1]; a++)
+            w[self->add[a] >> 3] |= (unsigned char)(1u << (self->add[a] & 7));
+        if (memcmp(self->before, w, (size_t)self->n_bytes) == 0)
+            continue;
+        PyObject *after = long_from_state(w, self->n_bytes);
+        PyObject *step = after ? Py_BuildValue("(iN)", op, after) : NULL;
+        if (step == NULL || PyList_Append(path, step) < 0) {
+            Py_XDECREF(step);
+            Py_DECREF(path);
+            return NULL;
+        }
+        Py_DECREF(step);
+    }
+}
+
+static PyMethodDef Successors_methods[] = {
+    {"applicable", (PyCFunction)Successors_applicable, METH_O,
+     "applicable(state_bytes) -> the operators applicable in a state (little-endian atom bytes), sorted."},
+    {"lookahead", (PyCFunction)Successors_lookahead, METH_VARARGS,
+     "lookahead(state_bytes, relaxed_plan) -> [(operator, state after it), ...]: the relaxed plan's "
+     "operators (relaxed ones, by their members) applied in order while any applies (STRIPS only)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyTypeObject SuccessorsType = {
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "sct_search._relaxed.Successors",
+    .tp_doc = "Successors(n_atoms, pre_atoms, neg, add_atoms, delete, members): applicable operators "
+              "and STRIPS relaxed-plan lookahead over a compiled task's operators (neg and delete as "
+              "atom masks; members: per relaxed operator, its real operators).",
+    .tp_basicsize = sizeof(Successors),
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_new = PyType_GenericNew,
+    .tp_init = (initproc)Successors_init,
+    .tp_dealloc = (destructor)Successors_dealloc,
+    .tp_methods = Successors_methods,
+};
+
 static struct PyModuleDef relaxed_module = {
     PyModuleDef_HEAD_INIT,
     .m_name = "_relaxed",
-    .m_doc = "Native relaxed exploration (hFF, first achievers).",
+    .m_doc = "Native relaxed exploration (hFF, first achievers) and successor generation.",
     .m_size = -1,
 };
 
 PyMODINIT_FUNC PyInit__relaxed(void) {
-    if (PyType_Ready(&ExplorationType) < 0)
+    if (PyType_Ready(&ExplorationType) < 0 || PyType_Ready(&SuccessorsType) < 0)
         return NULL;
     PyObject *m = PyModule_Create(&relaxed_module);
     if (m == NULL)
@@ -738,6 +1142,12 @@ PyMODINIT_FUNC PyInit__relaxed(void) {
     Py_INCREF(&ExplorationType);
     if (PyModule_AddObject(m, "Exploration", (PyObject *)&ExplorationType) < 0) {
         Py_DECREF(&ExplorationType);
+        Py_DECREF(m);
+        return NULL;
+    }
+    Py_INCREF(&SuccessorsType);
+    if (PyModule_AddObject(m, "Successors", (PyObject *)&SuccessorsType) < 0) {
+        Py_DECREF(&SuccessorsType);
         Py_DECREF(m);
         return NULL;
     }

@@ -174,11 +174,28 @@ class RelaxedExploration:
         #: after :meth:`ff`: the relaxed plan's (relaxed) operators by level: the distance of
         #: the fact each supports, then the order the extraction marked them.
         self.relaxed_plan: list[int] = []
-        native = relaxed_module()
+        native = self._native_module = relaxed_module()
         #: the C extension's exploration over the same relaxed operators; None: pure Python
         self.native = None if native is None else native.Exploration(
             n, [(a, not_fact[a]) for a in negated], self.pre, self.add, self.members, self.goal_facts,
             self.n_extra, self.step, self.group)
+
+    @cached_property
+    def native_successors(self):
+        """The C extension's successor generator over the task's real operators, with the
+        STRIPS relaxed-plan lookahead (:mod:`.lookahead`) by :attr:`members`; None where hFF
+        runs in Python.  Both give the Python code's results."""
+        if self.native is None:
+            return None
+        task = self.task
+        return self._native_module.Successors(
+            len(task.atoms), task.pre_atoms, task.neg, task.add_atoms, task.delete, self.members)
+
+    def ff_packed(self, state: int, packed: bytes) -> float:
+        """:meth:`ff` of ``state`` given also as little-endian bytes (the native path's input)."""
+        self.evaluations += 1
+        h, self.preferred, self.relaxed_plan = self.native.ff(packed)
+        return h if self.strips else self._adl_result(state, h)
 
     def _adl_operators(self, task: CompiledTask) -> tuple[list[int], dict[int, int], list[int]]:
         """Fill the relaxed operators of an ADL task (see the module docstring); return its

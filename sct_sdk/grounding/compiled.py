@@ -31,13 +31,73 @@ class AxiomLayer:
     def evaluate(self, state: int) -> int:
         """``state`` with this layer's heads made true where a rule body holds (the heads must
         be false in ``state``; the layers below must be evaluated)."""
-        while True:
-            before = state
-            for body, body_neg, head in self.rules:
-                if state & body == body and not state & body_neg:
-                    state |= head
-            if not self.recursive or state == before:
-                return state
+        if self.recursive:
+            return self._fixpoint(state)
+        for body, body_neg, head in self.rules:  # in dependency order: one pass suffices
+            if state & body == body and not state & body_neg:
+                state |= head
+        return state
+
+    @cached_property
+    def _counters(self) -> tuple[list[tuple[int, int, int, int]], dict[int, list[int]], dict[int, list[int]],
+                                 list[int], int]:
+        """For the counting fixpoint: per rule its body atoms from below this layer (a mask),
+        its negated body, how many of its body atoms are this layer's heads, and its head's
+        index; per head index the rules whose body holds it; per atom index the rules it
+        triggers (each rule is listed under one of its atoms from below); the rules with no
+        such atom; and the triggering atoms as a mask."""
+        heads_mask = self._index[4]
+        rules, watch, triggers, always = [], {}, {}, []
+        trigger_mask = 0
+        for r, (body, body_neg, head) in enumerate(self.rules):
+            inner = body & heads_mask
+            count = 0
+            while inner:
+                low = inner & -inner
+                watch.setdefault(low.bit_length() - 1, []).append(r)
+                count += 1
+                inner ^= low
+            fixed = body & ~heads_mask
+            rules.append((fixed, body_neg, count, head.bit_length() - 1))
+            if fixed:
+                low = fixed & -fixed
+                triggers.setdefault(low.bit_length() - 1, []).append(r)
+                trigger_mask |= low
+            else:
+                always.append(r)
+        return rules, watch, triggers, always, trigger_mask
+
+    def _fixpoint(self, state: int) -> int:
+        """The least fixpoint of a recursive layer by counting, as in semi-naive evaluation:
+        a rule fires when the last of its body atoms of this layer turns true.  Only the rules
+        one of whose atoms from below holds are looked at."""
+        rules, watch, triggers, always, trigger_mask = self._counters
+        candidates = list(always)
+        m = state & trigger_mask
+        while m:
+            low = m & -m
+            candidates += triggers[low.bit_length() - 1]
+            m ^= low
+        missing: dict[int, int] = {}
+        queue: list[int] = []
+        for r in candidates:
+            fixed, body_neg, count, head = rules[r]
+            if state & fixed == fixed and not state & body_neg:
+                missing[r] = count
+                if not count and not state >> head & 1:
+                    state |= 1 << head
+                    queue.append(head)
+        while queue:
+            for r in watch.get(queue.pop(), ()):
+                left = missing.get(r, 0)
+                if left > 0:
+                    missing[r] = left - 1
+                    if left == 1:
+                        head = rules[r][3]
+                        if not state >> head & 1:
+                            state |= 1 << head
+                            queue.append(head)
+        return state
 
     @cached_property
     def _index(self) -> tuple[list[int], list[list[tuple[int, int]]], dict[int, list[int]], int, int]:

@@ -8,6 +8,8 @@ each node's child mask, never the operators that cannot apply.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 from .compiled import CompiledTask
 
 
@@ -16,6 +18,13 @@ class SuccessorGenerator:
 
     def __init__(self, task: CompiledTask):
         self.task = task
+
+    @cached_property
+    def _tables(self) -> tuple[tuple, tuple, tuple, tuple]:
+        """The trie, built on first use (a search with its own generator never needs it):
+        per node, the operators ending there without / with negative preconditions, the mask
+        of its children's atoms, and its children by atom bit."""
+        task = self.task
         rank = {a: (-len(ops), a) for a, ops in enumerate(task.required_by)}
         trie: list[tuple[list[int], dict[int, int]]] = [([], {})]
         for op, pre in enumerate(task.pre_atoms):
@@ -41,13 +50,13 @@ class SuccessorGenerator:
                 mask |= bit[a]
             masks.append(mask)
             child.append({bit[a]: n for a, n in ch.items()} if ch else leaf)
-        self._plain, self._guarded = tuple(plain), tuple(guarded)
-        self._child_mask, self._child = tuple(masks), tuple(child)
+        return tuple(plain), tuple(guarded), tuple(masks), tuple(child)
 
     def applicable(self, state: int) -> list[int]:
         """Applicable operators of ``state``, sorted by operator index."""
         out: list[int] = []
-        plain, guarded, child_mask, child, neg = self._plain, self._guarded, self._child_mask, self._child, self.task.neg
+        plain, guarded, child_mask, child = self._tables
+        neg = self.task.neg
         stack = [0]
         pop, push = stack.pop, stack.append
         while stack:
