@@ -559,6 +559,42 @@ def _lift(parameters: Sequence[Parameter], body: Formula | None) -> tuple[list[P
     return variables, conjuncts
 
 
+#: an axiom body is split into at most this many rules (see ``_split``)
+MAX_SPLIT_RULES = 16
+
+
+def _disjuncts(f: Formula) -> list[Formula]:
+    """Formulas whose disjunction is ``f``: an ``or`` pushed out through ``and`` and ``exists``
+    (``f`` itself when that would give more than :data:`MAX_SPLIT_RULES`)."""
+    cls = f.__class__
+    if cls is Or:
+        out = [d for part in f.parts for d in _disjuncts(part)]
+    elif cls is Exists:
+        out = [Exists(f.parameters, d) for d in _disjuncts(f.body)]
+    elif cls is And:
+        rows: list[tuple[Formula, ...]] = [()]
+        for part in f.parts:
+            options = _disjuncts(part)
+            if len(rows) * len(options) > MAX_SPLIT_RULES:
+                return [f]
+            rows = [row + (d,) for row in rows for d in options]
+        out = [And(row) for row in rows]
+    else:
+        return [f]
+    return out if len(out) <= MAX_SPLIT_RULES else [f]
+
+
+def _split(axiom: Axiom) -> list[Axiom]:
+    """``axiom`` as rules whose bodies have no ``or`` at the top, so that each is evaluated by
+    joins over its own atoms instead of enumerating every binding the ``or`` leaves open."""
+    if not axiom.body:
+        return [axiom]
+    parts = _disjuncts(axiom.body.formula())
+    if len(parts) == 1:
+        return [axiom]
+    return [Axiom(axiom.head, axiom.parameters, Condition(formulas=(part,))) for part in parts]
+
+
 class _Rule:
     """One axiom ready for evaluation: rule variables, conjuncts and the joins to run."""
 
@@ -588,7 +624,7 @@ class AxiomProgram:
         self.layers: list[list[_Rule]] = []
         for layer in stratify(axioms):
             heads = {ax.head.predicate for ax in layer}
-            self.layers.append([_Rule(ax, heads) for ax in layer])
+            self.layers.append([_Rule(part, heads) for ax in layer for part in _split(ax)])
 
     def __call__(self, state: Iterable[Atom], objects_of: ObjectsOf | None) -> frozenset[Atom]:
         """``state`` (its atoms of derived predicates dropped) with every derived atom that holds."""

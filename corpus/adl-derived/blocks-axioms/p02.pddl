@@ -1,0 +1,20 @@
+(define (problem blocks-axioms-p02)
+  (:domain blocks-axioms)
+  (:objects
+    b1 b2 b3 b4 b5 b6 - block)
+  (:init
+    (fragile b1)
+    (on b4 table)
+    (on b2 table)
+    (on b5 table)
+    (on b3 table)
+    (on b6 b3)
+    (on b1 b6))
+  (:goal
+    (and (on b6 table)
+         (on b1 table)
+         (above b2 b4)
+         (tower-top b2)
+         (above b3 b5)
+         (tower-top b3)
+         (holding-nothing))))

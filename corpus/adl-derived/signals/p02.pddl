@@ -1,0 +1,27 @@
+(define (problem signals-p02)
+  (:domain signals)
+  (:objects
+    r1 r2 r3 r4 r5 s1-1 s1-2 - station
+    m1 m2 m3 - message)
+  (:init
+    (link r1 r2)
+    (link r2 r3)
+    (link r3 r4)
+    (link r4 r5)
+    (link r5 r1)
+    (link r1 s1-1)
+    (link s1-1 s1-2)
+    (at m1 r1)
+    (dest m1 r4)
+    (at m2 r5)
+    (dest m2 s1-1)
+    (at m3 r2)
+    (dest m3 r3)
+    (foggy r2)
+    (foggy s1-2)
+    (automatic r4)
+    (listening r3)
+    (listening s1-1)
+    (listening s1-2))
+  (:goal
+    (and (forall (?m - message) (delivered ?m)) (forall (?s - station) (not (full ?s))))))
