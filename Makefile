@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 CORPUS ?= ../shared/corpus/ipc
+ADL_CORPUS ?= $(dir $(CORPUS))ipc-adl
 export HF_HUB_OFFLINE := 1
 export HF_HUB_DISABLE_TELEMETRY := 1
 export LITELLM_LOCAL_MODEL_COST_MAP := True
@@ -25,14 +26,19 @@ run: setup
 corpus: setup
 	BIN=$(BIN) CORPUS=$(CORPUS) scripts/corpus.sh
 
+# One pytest-xdist worker per core; the tests that share a module's fixture stay in one worker
+# (tests/conftest.py). A plain `$(BIN)/python -m pytest` runs them in one process.
+PYTEST := $(BIN)/python -m pytest -q -n auto --dist loadgroup
+
 test: setup
-	$(BIN)/python -m pytest -q
+	$(PYTEST)
 
 test-slow: setup
-	$(BIN)/python -m pytest -q -m slow
+	$(PYTEST) -m slow
 
 bench: setup
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/validation.py
 	$(BIN)/python benchmarks/corpus.py
+	$(BIN)/python benchmarks/corpus.py --corpus $(ADL_CORPUS)
 	$(BIN)/python benchmarks/startup.py

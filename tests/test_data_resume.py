@@ -20,6 +20,8 @@ from sct_sdk import Sct
 build_dataset(Sct(), sys.argv[1], BuildConfig(mix=PAPER_MIX.scaled(int(sys.argv[2]))), workers=2)
 """
 N = 80
+#: two builds of 80 examples in child processes, a third with Ray (about 30 s of CPU): CI runs them (make test-slow)
+pytestmark = pytest.mark.slow
 
 
 def start(out: Path) -> subprocess.Popen:

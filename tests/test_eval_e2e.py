@@ -86,6 +86,7 @@ def served(model: Path):
         server.wait(timeout=30)
 
 
+@pytest.mark.slow  # `sct serve` in a child process for one evaluation (about 10 s of CPU)
 def test_a_served_model_is_evaluated_through_litellm(tiny_model: Path, tmp_path: Path):
     with served(tiny_model) as spec:
         result = CliRunner().invoke(cli, ["eval", "--model", spec, "--suite", "bw-classic", "--n", "3",
@@ -132,6 +133,7 @@ def critic_model(tmp_path_factory) -> tuple[Path, list[dict]]:
     return out, messages
 
 
+@pytest.mark.slow  # 300 training steps of the critic and a server in a child process (about 18 s of CPU)
 def test_tool_critique_against_a_served_model_calls_the_tool_and_is_scored(critic_model, tmp_path: Path):
     model, learnt = critic_model
     with served(model) as spec:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import threading
 import time
 from pathlib import Path
 
@@ -251,7 +252,13 @@ def test_a_model_may_cap_the_concurrency(oracle, tmp_path: Path):
     evaluate(scripted_sct(model), ["serial"], ["bw-classic"], [Method("direct")], tmp_path, n=4, plots=False,
              options=EvalOptions(concurrency=4))
     assert model.most_in_flight == 1
-    free = ScriptedModel("free", oracle, lambda info, s: final(info.plan), delay=0.05)
+    together = threading.Barrier(4, timeout=30)  # each call waits for the other three: no timing on a busy machine
+
+    def meet(info, sample):
+        together.wait()
+        return final(info.plan)
+
+    free = ScriptedModel("free", oracle, meet)
     evaluate(scripted_sct(free), ["free"], ["bw-classic"], [Method("direct")], tmp_path, n=4, plots=False,
              options=EvalOptions(concurrency=4))
     assert free.most_in_flight == 4

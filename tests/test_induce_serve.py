@@ -16,6 +16,10 @@ from sct_hf.launch import launch_server
 from sct_induce.checks import domain_text_of
 from sct_induce.prompts import FEEDBACK_TEMPLATE
 
+#: a model built and served in a child process for one test (about 10 s of CPU): CI runs it (make test-slow);
+#: tests/test_induce.py drives the same loop with scripted models in the default run
+pytestmark = pytest.mark.slow
+
 DEMO = {
     "name": "fetch",
     "steps": [{"state": ["(at ball1 right)", "(robot-at left)"], "action": "(move left right)"},

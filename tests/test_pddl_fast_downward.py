@@ -27,7 +27,12 @@ PROBLEMS = [
 ]
 
 
-@pytest.mark.parametrize("domain_file, problem_file", PROBLEMS, ids=[p for _, p in PROBLEMS])
+#: in the slow run only (make test-slow): Fast Downward takes about 13 s of CPU on tidybot's smallest problem
+SLOW = {"tidybot-sat11-strips/p04.pddl"}
+
+
+@pytest.mark.parametrize("domain_file, problem_file", [
+    pytest.param(d, p, id=p, marks=pytest.mark.slow if p in SLOW else ()) for d, p in PROBLEMS])
 def test_fast_downward_solves_the_written_task(domain_file, problem_file, tmp_path, ipc_corpus):
     task = load_task(ipc_corpus / domain_file, ipc_corpus / problem_file)
     (tmp_path / "domain.pddl").write_text(write_domain(task.domain))

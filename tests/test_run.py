@@ -119,6 +119,7 @@ Pipeline(sct, load_run_config(None, parse_overrides(tuple(sys.argv[2:]))), sys.a
 """
 
 
+@pytest.mark.slow  # the toy pipeline in a child process, then again to its end (about 16 s of CPU)
 def test_a_run_killed_during_training_resumes_there(tmp_path):
     out = tmp_path / "killed"
     killed = subprocess.run([sys.executable, "-c", KILL_IN_SFT, str(out), *TOY], capture_output=True, text=True)
@@ -151,6 +152,7 @@ class Starts:
             self.names.append(event.stage)
 
 
+@pytest.mark.slow  # four arms: two datasets, SFT twice, CPO, DPO, five evaluations (about 12 s of CPU)
 def test_arms_train_side_by_side_on_the_same_problems_and_share_stages(tmp_path):
     from sct_run.pipeline import Pipeline
     from sct_train import load_rows

@@ -203,6 +203,7 @@ def test_valid_requests_batch_without_a_failing_one(model_dir):
     assert [r.usage.prompt_tokens for r in replies] == [9, 9, 9, 9, 9]
 
 
+@pytest.mark.slow  # a second server in a child process, for a model that records its style (about 10 s of CPU)
 def test_a_served_model_tells_sct_clients_its_prompt_style(model_dir, tmp_path):
     import shutil
 

@@ -199,6 +199,7 @@ def test_data_build_draws_the_training_mix_from_the_suite(site, tmp_path):
     assert {(r["domain"], r["family"], r["certified_by"]) for r in rows} == {("lamps", "switch", "by-construction")}
 
 
+@pytest.mark.slow  # `sct run` in a child process: torch, a model, an evaluation (about 12 s of CPU)
 def test_run_trains_on_the_suite(site, tmp_path):
     out = tmp_path / "run"
     settings = ["domain.name=lamps", "data.suite=lamps", "data.n=12", "data.held_out=0.2", "data.workers=1",

@@ -161,6 +161,7 @@ train_sft(SFTSettings(model=sys.argv[1], data=sys.argv[2], output_dir=sys.argv[3
 """
 
 
+@pytest.mark.slow  # SFT in a child process killed at step 3, then resumed (about 14 s of CPU)
 def test_sft_killed_mid_run_resumes_from_its_checkpoint(base_model, plan_data, tmp_path):
     out = tmp_path / "killed"
     done = subprocess.run([sys.executable, "-c", KILL_AT_STEP_3, base_model, str(plan_data), str(out)],
@@ -310,6 +311,7 @@ train_rl(RLSettings(model=sys.argv[1], data=sys.argv[2], output_dir=sys.argv[3],
 """
 
 
+@pytest.mark.slow  # CPO in a child process killed at step 2, then resumed (about 12 s of CPU)
 def test_cpo_killed_mid_run_resumes_with_its_multiplier(sct, sft_run, plan_data, tmp_path):
     _, sft = sft_run
     out = tmp_path / "rl-killed"

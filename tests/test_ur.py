@@ -7,11 +7,13 @@ the heartbeat watchdog, and ``sct robot execute --backend ur5e`` (exit 2 for bad
 
 from __future__ import annotations
 
+import fcntl
 import itertools
 import math
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import pytest
@@ -29,8 +31,30 @@ from sct_sdk.suites import domain_text
 
 SCT = Sct()
 FAST = {"speed": 1.0, "acceleration": 2.5}  # the caps: the peer's motions take least time
-#: a distinct loopback address per peer (ur-rtde's interfaces take no port) and per test run
-_ADDRESSES = (f"127.0.{os.getpid() % 250 + 1}.{n}" for n in itertools.count(2))
+_LOCKS: list = []  # the lock file of this process's block of addresses, held until it exits
+
+
+def _claim_block() -> int:
+    """X of a block 127.0.X.0/24 that no other process running these tests holds (pytest-xdist
+    workers, test runs side by side): the peer's port 30004 is fixed, so peers must differ in
+    address.  X's lock file in the temporary folder stays locked for as long as this process lives."""
+    start = os.getpid() % 250
+    for step in range(250):
+        block = (start + step) % 250 + 1
+        handle = open(os.path.join(tempfile.gettempdir(), f"sct-test-ur-127.0.{block}.lock"), "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        _LOCKS.append(handle)
+        return block
+    raise RuntimeError("no free 127.0.X.0/24 block for the loopback UR5e: 250 test processes hold one each")
+
+
+#: a distinct loopback address per peer (ur-rtde's interfaces take no port) and per test process
+_BLOCK = _claim_block()
+_ADDRESSES = (f"127.0.{_BLOCK}.{n}" for n in itertools.count(2))
 
 
 def _task() -> Task:
