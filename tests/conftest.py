@@ -37,11 +37,20 @@ def find_ipc_corpus() -> Path:
 
 
 IPC_CORPUS = find_ipc_corpus()
+#: the ADL conformance corpus: $SCT_IPC_ADL_CORPUS, else ``ipc-adl`` beside the IPC corpus
+ADL_CORPUS = Path(os.environ.get("SCT_IPC_ADL_CORPUS") or IPC_CORPUS.parent / "ipc-adl")
+if not (ADL_CORPUS / "manifest.json").exists():
+    raise RuntimeError(f"ADL corpus not found at {ADL_CORPUS}: set SCT_IPC_ADL_CORPUS to the folder holding manifest.json")
 
 
 @pytest.fixture(scope="session")
 def ipc_corpus() -> Path:
     return IPC_CORPUS
+
+
+@pytest.fixture(scope="session")
+def adl_corpus() -> Path:
+    return ADL_CORPUS
 
 
 @pytest.fixture(scope="session")

@@ -16,7 +16,6 @@ to the reference-plan check: VAL needs minutes for its mutants).
 from __future__ import annotations
 
 import json
-import random
 from pathlib import Path
 
 import pytest
@@ -24,8 +23,8 @@ import pytest
 from sct_sdk.corpus import read_corpus
 from sct_sdk.model import Plan
 
-from .test_conformance_val import VALIDATE, ipc_steps, mutants
-from .test_validator_adl import disagreement, val_verdicts
+from .test_conformance_val import VALIDATE, ipc_steps
+from .test_validator_adl import parity
 
 CORPUS = Path(__file__).resolve().parents[1] / "corpus" / "adl-derived"
 DOMAINS = {"dining", "power", "blocks-axioms", "signals"}
@@ -57,41 +56,12 @@ def test_every_problem_parses_with_derived_predicates(sct):
         assert task.domain.axioms, entry.id
 
 
-def _check(sct, entries, seeds: range, tmp_path: Path) -> tuple[int, list[bool], list[str]]:
-    """Reference plans through ``sct.validate``, and mutants against VAL (when installed)."""
-    checked, verdicts, problems = 0, [], []
-    for n, entry in enumerate(entries):
-        task = sct.load_task(entry.domain_file, entry.problem_file)
-        steps = ipc_steps(entry.reference["plan"])
-        plans = {"reference": steps}
-        for seed in seeds:
-            made = mutants(task, steps, random.Random(f"{entry.id}/{seed}"))
-            plans.update({f"{name}-{seed}": p for name, p in made.items() if name != "reference"})
-        val = None
-        if VALIDATE is not None:
-            folder = tmp_path / str(n)
-            folder.mkdir()
-            val = val_verdicts(entry.domain_file, entry.problem_file, plans, folder, timeout_s=300)
-            assert val["reference"]["valid"] == entry.reference["val_valid"], entry.id
-        for name, plan_steps in plans.items():
-            result = sct.validate(task, Plan(tuple(plan_steps)))
-            checked += 1
-            if name == "reference" and not (result.success and result.goal_reached):
-                problems.append(f"{entry.id} reference plan rejected: {result.first_failure or result.missing_goals}")
-            if val is not None:
-                verdicts.append(val[name]["valid"])
-                why = disagreement(result, val[name])
-                if why:
-                    problems.append(f"{entry.id} {name}: {why}")
-    return checked, verdicts, problems
-
-
+@needs_val
 def test_reference_plans_succeed_and_mutants_match_val(sct, tmp_path):
-    checked, verdicts, problems = _check(sct, SMALL, range(1), tmp_path)
+    checked, disagreements, verdicts = parity(sct, SMALL, range(1), tmp_path)
     assert len(SMALL) == 14 and checked >= 60
-    if VALIDATE is not None:
-        assert True in verdicts and False in verdicts  # both verdicts were exercised
-    assert not problems, f"{len(problems)} of {checked} plans:\n" + "\n".join(problems)
+    assert set(verdicts) == {True, False}  # VAL found valid and invalid plans among them
+    assert not disagreements, f"{len(disagreements)} of {checked} plans:\n" + "\n".join(disagreements)
 
 
 def test_every_reference_plan_succeeds_for_sct(sct):
@@ -104,5 +74,6 @@ def test_every_reference_plan_succeeds_for_sct(sct):
 @needs_val
 @pytest.mark.slow
 def test_all_problems_many_mutants_match_val(sct, tmp_path):
-    checked, _, problems = _check(sct, [e for e in ENTRIES if e.id not in VAL_TOO_SLOW], range(3), tmp_path)
-    assert not problems, f"{len(problems)} of {checked} plans:\n" + "\n".join(problems)
+    entries = [e for e in ENTRIES if e.id not in VAL_TOO_SLOW]
+    checked, disagreements, _ = parity(sct, entries, range(3), tmp_path, val_timeout_s=300)
+    assert not disagreements, f"{len(disagreements)} of {checked} plans:\n" + "\n".join(disagreements)

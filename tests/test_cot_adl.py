@@ -11,28 +11,23 @@ from __future__ import annotations
 
 import random
 import re
-from collections import deque
 
 import pytest
-
 from sct_cot import SymbolicCotWriter, SymbolOnlyCotWriter
 from sct_cot.actions import ground
 from sct_cot.alternatives import VerdictKind, judge
+
 from sct_sdk import Sct
 from sct_sdk.errors import SctError
-from sct_sdk.grounding import SuccessorGenerator, compile_task
+from sct_sdk.grounding import compile_task
 from sct_sdk.model import (
     ActionSchema,
-    And,
-    Atom,
     Axiom,
     Condition,
-    ConditionalEffect,
     Domain,
     Exists,
     Forall,
     Not,
-    Parameter,
     Plan,
     PredicateDef,
     Problem,
@@ -40,41 +35,7 @@ from sct_sdk.model import (
     Task,
 )
 
-P = Parameter
-
-
-def _atom(predicate: str, *args: str) -> Atom:
-    return Atom(predicate, args)
-
-
-def briefcase_domain() -> Domain:
-    """``move`` carries every object in the briefcase along (a conditional effect)."""
-    carried = ConditionalEffect((P("?o", "obj"),), Condition((_atom("in", "?o"),)),
-                                (_atom("at", "?o", "?t"),), (_atom("at", "?o", "?f"),))
-    return Domain(
-        "briefcase", (":adl",), {"object": None, "loc": "object", "obj": "object"}, {},
-        {"at": PredicateDef("at", (P("?o", "obj"), P("?l", "loc"))), "bat": PredicateDef("bat", (P("?l", "loc"),)),
-         "in": PredicateDef("in", (P("?o", "obj"),))},
-        {},
-        {"move": ActionSchema("move", (P("?f", "loc"), P("?t", "loc")),
-                              Condition((_atom("bat", "?f"),), not_equal=(("?f", "?t"),)),
-                              (_atom("bat", "?t"),), (_atom("bat", "?f"),), conditional=(carried,)),
-         "put-in": ActionSchema("put-in", (P("?o", "obj"), P("?l", "loc")),
-                                Condition((_atom("at", "?o", "?l"), _atom("bat", "?l")), (_atom("in", "?o"),)),
-                                (_atom("in", "?o"),)),
-         "take-out": ActionSchema("take-out", (P("?o", "obj"),), Condition((_atom("in", "?o"),)), (),
-                                  (_atom("in", "?o"),))})
-
-
-#: every object at home and out of the briefcase: one formula conjunct.
-HOME_GOAL = Condition(formulas=(Forall((P("?o", "obj"),), And((_atom("at", "?o", "home"), Not(_atom("in", "?o"))))),))
-
-
-def briefcase_task(goal: Condition = HOME_GOAL) -> Task:
-    objects = {"a": "obj", "b": "obj", "home": "loc", "l1": "loc", "l2": "loc"}
-    init = frozenset({_atom("bat", "home"), _atom("at", "a", "l1"), _atom("at", "b", "l2")})
-    return Task(briefcase_domain(), Problem("fetch", "briefcase", objects, init, goal))
-
+from .adl_tasks import HOME_GOAL, A, P, bfs, briefcase_task
 
 #: fetch a from l1 and b from l2; a rides along to l2 and home.
 BRIEFCASE_PLAN = Plan.of([s.split() for s in (
@@ -84,7 +45,7 @@ BRIEFCASE_PLAN = Plan.of([s.split() for s in (
 def derived_blocks_task() -> Task:
     """Blocks without a hand; ``clear`` is derived, ``to-table`` states it as a formula."""
     b = lambda name: P(name, "block")  # noqa: E731
-    on, clear, table = (lambda x, y: _atom("on", x, y)), (lambda x: _atom("clear", x)), (lambda x: _atom("ontable", x))
+    on, clear, table = (lambda x, y: A("on", x, y)), (lambda x: A("clear", x)), (lambda x: A("ontable", x))
     nothing_on = Forall((b("?z"),), Not(on("?z", "?x")))
     domain = Domain(
         "dblocks", (":adl", ":derived-predicates"), {"object": None, "block": "object"}, {},
@@ -110,24 +71,9 @@ BLOCKS_PLAN = Plan.of([s.split() for s in ("to-table c a", "from-table b c", "fr
 
 def bfs_plan(task: Task) -> Plan:
     """A shortest plan by breadth-first search over the grounded task (its ``apply``)."""
-    compiled = compile_task(task)
-    successors = SuccessorGenerator(compiled)
-    parent = {compiled.init: None}
-    queue = deque([compiled.init])
-    while queue:
-        state = queue.popleft()
-        if compiled.is_goal(state):
-            steps = []
-            while parent[state] is not None:
-                state, op = parent[state]
-                steps.append(compiled.steps[op])
-            return Plan(tuple(reversed(steps)))
-        for op in successors.applicable(state):
-            child = compiled.apply(op, state)
-            if child not in parent:
-                parent[child] = (state, op)
-                queue.append(child)
-    raise AssertionError("no plan")
+    steps = bfs(compile_task(task))
+    assert steps is not None, "no plan"
+    return Plan(tuple(steps))
 
 
 @pytest.fixture(scope="module")
@@ -255,7 +201,7 @@ def test_strips_phrasings_do_not_depend_on_the_new_goal_field():
     """Conditions gained ``formulas``: a STRIPS problem keeps the phrasings it had before."""
     from sct_cot.phrasing import _goal_key
 
-    goal = Condition((_atom("on", "a", "b"),), (_atom("clear", "b"),))
+    goal = Condition((A("on", "a", "b"),), (A("clear", "b"),))
     assert _goal_key(goal) == ("Condition(positive=(Atom(predicate='on', args=('a', 'b')),), negative=(Atom("
                                "predicate='clear', args=('b',)),), equal=(), not_equal=())")
 
@@ -264,7 +210,11 @@ def test_strips_phrasings_do_not_depend_on_the_new_goal_field():
 
 
 def test_prompts_show_formulas_conditional_effects_and_derived_rules():
-    from sct_sdk.prompts import describe_actions, describe_predicates, evaluation_messages
+    from sct_sdk.prompts import (
+        describe_actions,
+        describe_predicates,
+        evaluation_messages,
+    )
 
     user = evaluation_messages(briefcase_task())[1]["content"]
     assert "Goal State: [[forall, [?o - obj], [and, [at, ?o, home], [not, [in, ?o]]]]]" in user
@@ -307,7 +257,7 @@ def test_a_formula_goal_survives_the_json_of_work_units():
         ["forall", [["?o", "obj"]], ["and", ["atom", "at", "?o", "home"], ["not", ["atom", "in", "?o"]]]]]
     assert problem_from_json(data) == problem
     # a STRIPS goal has no 'formulas' key (its key, and so duplicate detection, is unchanged)
-    strips = Problem("p", "briefcase", problem.objects, problem.init, Condition((_atom("at", "a", "home"),)))
+    strips = Problem("p", "briefcase", problem.objects, problem.init, Condition((A("at", "a", "home"),)))
     assert "formulas" not in problem_to_json(strips)["goal"]
     assert problem_key(strips) != problem_key(problem)
 

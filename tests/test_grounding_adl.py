@@ -7,19 +7,17 @@ semantics by breadth-first search over the compiled task.
 
 from __future__ import annotations
 
-from collections import deque
 from pathlib import Path
 
 import pytest
 
 from sct_sdk.errors import SctError
-from sct_sdk.grounding import CompiledTask, SuccessorGenerator, compile_task
 from sct_sdk.formulas import nnf
+from sct_sdk.grounding import CompiledTask, SuccessorGenerator, compile_task
 from sct_sdk.grounding.normalize import GENERATED, normalize
 from sct_sdk.model import (
     ActionSchema,
     And,
-    Atom,
     Axiom,
     Condition,
     ConditionalEffect,
@@ -30,65 +28,20 @@ from sct_sdk.model import (
     Imply,
     Not,
     Or,
-    Parameter,
     PredicateDef,
     Problem,
     Step,
     Task,
 )
 
-P = Parameter
+from .adl_tasks import HOME_GOAL, A, P, bfs, briefcase_task
+
 REPO = Path(__file__).resolve().parents[1]
 
 
-def A(predicate: str, *args: str) -> Atom:
-    return Atom(predicate, args)
-
-
-def bfs(c: CompiledTask) -> list[Step] | None:
-    """A shortest plan by breadth-first search over ``apply`` (None: no plan)."""
-    successors = SuccessorGenerator(c)
-    parent: dict[int, tuple[int, int] | None] = {c.init: None}
-    queue = deque([c.init])
-    while queue:
-        state = queue.popleft()
-        if c.is_goal(state):
-            plan = []
-            while parent[state] is not None:
-                state, op = parent[state]
-                plan.append(c.steps[op])
-            return plan[::-1]
-        for op in successors.applicable(state):
-            child = c.apply(op, state)
-            if child not in parent:
-                parent[child] = (state, op)
-                queue.append(child)
-    return None
-
-
 def briefcase(goal: Condition) -> Task:
-    """Move a briefcase between places; what is in it moves along (a conditional effect)."""
-    types = {"object": None, "place": "object", "thing": "object"}
-    predicates = {"at": PredicateDef("at", (P("?o", "thing"), P("?l", "place"))),
-                  "here": PredicateDef("here", (P("?l", "place"),)),
-                  "in": PredicateDef("in", (P("?o", "thing"),))}
-    carry = ConditionalEffect((P("?o", "thing"),), Condition((A("in", "?o"),)),
-                              (A("at", "?o", "?to"),), (A("at", "?o", "?from"),))
-    actions = {
-        "move": ActionSchema("move", (P("?from", "place"), P("?to", "place")),
-                             Condition((A("here", "?from"),), not_equal=(("?from", "?to"),)),
-                             (A("here", "?to"),), (A("here", "?from"),), conditional=(carry,)),
-        "put-in": ActionSchema("put-in", (P("?o", "thing"), P("?l", "place")),
-                               Condition((A("at", "?o", "?l"), A("here", "?l")), (A("in", "?o"),)), (A("in", "?o"),)),
-        "take-out": ActionSchema("take-out", (P("?o", "thing"),), Condition((A("in", "?o"),)), (), (A("in", "?o"),)),
-    }
-    domain = Domain("briefcase", (":adl",), types, {}, predicates, {}, actions)
-    objects = {"a": "thing", "b": "thing", "home": "place", "p1": "place", "p2": "place"}
-    init = frozenset({A("at", "a", "p1"), A("at", "b", "p2"), A("here", "home")})
-    return Task(domain, Problem("two", "briefcase", objects, init, goal))
-
-
-ALL_HOME = Condition(formulas=(Forall((P("?x", "thing"),), And((A("at", "?x", "home"), Not(A("in", "?x"))))),))
+    """The shared briefcase task, its objects starting at p1 and p2."""
+    return briefcase_task(goal, {"a": "p1", "b": "p2"})
 
 
 def test_nnf_pushes_negations_to_atoms():
@@ -98,7 +51,7 @@ def test_nnf_pushes_negations_to_atoms():
 
 
 def test_a_forall_goal_becomes_a_negated_derived_atom():
-    normal = normalize(briefcase(ALL_HOME))
+    normal = normalize(briefcase(HOME_GOAL))
     (derived,) = normal.goal.negative
     assert derived.predicate.startswith(GENERATED + "forall") and derived.args == ()
     assert not normal.goal.positive
@@ -108,7 +61,7 @@ def test_a_forall_goal_becomes_a_negated_derived_atom():
 
 
 def test_conditional_effects_fire_on_the_state_before_the_step():
-    c = compile_task(briefcase(ALL_HOME))
+    c = compile_task(briefcase(HOME_GOAL))
     assert not c.is_strips and c.conditional
     plan = bfs(c)
     assert [str(s) for s in plan] == ["(move home p1)", "(put-in a p1)", "(move p1 p2)", "(put-in b p2)",
@@ -119,23 +72,23 @@ def test_conditional_effects_fire_on_the_state_before_the_step():
     assert not any(a.predicate.startswith(GENERATED) for a in after)  # derived atoms stay out of states
     move = c.operator(Step("move", ("p2", "home")))
     add, delete = c.fired(move, states[4])
-    assert c.fluents(add) == {A("here", "home"), A("at", "a", "home"), A("at", "b", "home")}
-    assert c.fluents(delete) == {A("here", "p2"), A("at", "a", "p2"), A("at", "b", "p2")}
+    assert c.fluents(add) == {A("bat", "home"), A("at", "a", "home"), A("at", "b", "home")}
+    assert c.fluents(delete) == {A("bat", "p2"), A("at", "a", "p2"), A("at", "b", "p2")}
 
 
 def test_a_universal_effect_without_condition_applies_to_every_object():
     task = briefcase(Condition((A("at", "a", "p2"), A("at", "b", "p2"))))
     move = task.domain.actions["move"]
-    everything = ConditionalEffect((P("?o", "thing"),), Condition(), (A("at", "?o", "?to"),), (A("at", "?o", "?from"),))
+    everything = ConditionalEffect((P("?o", "obj"),), Condition(), (A("at", "?o", "?t"),), (A("at", "?o", "?f"),))
     actions = {**task.domain.actions, "move": ActionSchema(move.name, move.parameters, move.precondition, move.add,
                                                            move.delete, conditional=(everything,))}
     teleport = Task(Domain("briefcase", (), task.domain.types, {}, task.domain.predicates, {}, actions), task.problem)
     c = compile_task(teleport)
-    # an unconditional universal effect puts every thing at ?to, wherever it was
+    # an unconditional universal effect puts every object at ?t, wherever it was
     plan = bfs(c)
     assert [str(s) for s in plan] == ["(move home p2)"]
     final = c.to_state(c.simulate(plan)[0][-1])
-    assert {A("at", "a", "p2"), A("at", "b", "p2"), A("at", "a", "p1")} <= final  # (at a p1) was not ?from
+    assert {A("at", "a", "p2"), A("at", "b", "p2"), A("at", "a", "p1")} <= final  # (at a p1) was not ?f
 
 
 def reachability_task(blocked: bool) -> Task:
@@ -204,7 +157,7 @@ def test_disjunctive_preconditions_and_empty_disjunctions():
     put = task.domain.actions["put-in"]
     either = Or((A("at", "?o", "?l"), Equals("?l", "home")))  # home is where you can conjure anything
     put_or = ActionSchema(put.name, put.parameters,
-                          Condition((A("here", "?l"),), (A("in", "?o"),), formulas=(either,)), put.add)
+                          Condition((A("bat", "?l"),), (A("in", "?o"),), formulas=(either,)), put.add)
     never = ActionSchema("never", (), Condition(formulas=(Or(()),)), (A("in", "a"),))
     actions = {**task.domain.actions, "put-in": put_or, "never": never}
     c = compile_task(Task(Domain("briefcase", (), task.domain.types, {}, task.domain.predicates, {}, actions),
@@ -223,7 +176,7 @@ def test_strips_tasks_compile_without_adl_structures():
 
 
 def test_the_relaxed_view_adds_effects_and_axioms_as_operators():
-    c = compile_task(briefcase(ALL_HOME))
+    c = compile_task(briefcase(HOME_GOAL))
     view = c.relaxed
     n_effects = sum(len(e) for e in c.conditional)
     n_axioms = sum(len(layer.rules) for layer in c.axiom_layers)
@@ -255,16 +208,16 @@ def random_walk_agrees_with_full_derivation(c: CompiledTask, seed: int, steps: i
 
 @pytest.mark.parametrize("seed", range(5))
 def test_incremental_derivation_equals_derivation_from_scratch(seed):
-    for task in (reachability_task(True), reachability_task(False), briefcase(ALL_HOME)):
+    for task in (reachability_task(True), reachability_task(False), briefcase(HOME_GOAL)):
         random_walk_agrees_with_full_derivation(compile_task(task), seed)
 
 
 @pytest.mark.parametrize("name", ["folding-opt23-adl/p01.pddl", "openstacks-opt08-adl/p02.pddl",
                                   "recharging-robots-opt23-adl/p01.pddl"])
-def test_incremental_derivation_on_corpus_axioms(name, ipc_corpus):
+def test_incremental_derivation_on_corpus_axioms(name, adl_corpus):
     from sct_sdk import Sct
 
-    root = ipc_corpus.parent / "ipc-adl"
+    root = adl_corpus
     c = compile_task(Sct().load_task(root / name.split("/")[0] / "domain.pddl", root / name))
     assert c.axiom_layers
     assert sum(random_walk_agrees_with_full_derivation(c, seed, 25) for seed in range(3)) > 0

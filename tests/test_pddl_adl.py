@@ -48,15 +48,6 @@ def A(predicate: str, *args: str) -> Atom:
 
 # --- the ADL corpus -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
-def adl_corpus(ipc_corpus) -> Path:
-    """``ipc-adl`` beside the IPC corpus, or ``$SCT_IPC_ADL_CORPUS``."""
-    for candidate in (os.environ.get("SCT_IPC_ADL_CORPUS"), ipc_corpus.parent / "ipc-adl"):
-        if candidate and (Path(candidate) / "manifest.json").exists():
-            return Path(candidate)
-    pytest.skip("the ADL corpus (shared/corpus/ipc-adl) is not here; set SCT_IPC_ADL_CORPUS")
-
-
-@pytest.fixture(scope="module")
 def adl_tasks(adl_corpus) -> dict[str, Task]:
     """Every ADL corpus problem parsed with the tarski check on every domain and problem."""
     domains = {}

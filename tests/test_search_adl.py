@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import os
 import random
 from collections import deque
 from pathlib import Path
@@ -29,7 +28,6 @@ from sct_sdk.grounding import CompiledTask, SuccessorGenerator, compile_task
 from sct_sdk.model import (
     ActionSchema,
     And,
-    Atom,
     Axiom,
     Condition,
     ConditionalEffect,
@@ -39,19 +37,16 @@ from sct_sdk.model import (
     Imply,
     Not,
     Or,
-    Parameter,
     PredicateDef,
     Problem,
     Task,
 )
 
-P = Parameter
+from .adl_tasks import HOME_GOAL, A, P, briefcase_task
+
 _BUILT = importlib.util.find_spec("sct_search._relaxed") is not None
 needs_native = pytest.mark.skipif(not _BUILT, reason="the C extension is not built")
 
-
-def A(predicate: str, *args: str) -> Atom:
-    return Atom(predicate, tuple(args))
 
 
 def preds(**arities: tuple[tuple[str, str], ...]) -> dict[str, PredicateDef]:
@@ -60,28 +55,9 @@ def preds(**arities: tuple[tuple[str, str], ...]) -> dict[str, PredicateDef]:
 
 # --- tasks ---------------------------------------------------------------------------------------
 def briefcase(n_objects: int = 2) -> Task:
-    """Moving the briefcase moves what is in it (a conditional effect for every object); the
-    goal: every object at home and out of the briefcase (a forall goal)."""
-    domain = Domain(
-        "briefcase", (":adl",), {"object": None, "loc": "object", "obj": "object"}, {},
-        preds(at=(("?o", "obj"), ("?l", "loc")), bat=(("?l", "loc"),), **{"in": (("?o", "obj"),)}),
-        {}, {
-            "move": ActionSchema(
-                "move", (P("?f", "loc"), P("?t", "loc")), Condition((A("bat", "?f"),), not_equal=(("?f", "?t"),)),
-                (A("bat", "?t"),), (A("bat", "?f"),),
-                conditional=(ConditionalEffect((P("?o", "obj"),), Condition((A("in", "?o"),)),
-                                               (A("at", "?o", "?t"),), (A("at", "?o", "?f"),)),)),
-            "put-in": ActionSchema("put-in", (P("?o", "obj"), P("?l", "loc")),
-                                   Condition((A("at", "?o", "?l"), A("bat", "?l")), (A("in", "?o"),)),
-                                   (A("in", "?o"),)),
-            "take-out": ActionSchema("take-out", (P("?o", "obj"),), Condition((A("in", "?o"),)), (),
-                                     (A("in", "?o"),)),
-        })
-    objects = {f"b{i}": "obj" for i in range(n_objects)} | {f"l{i}": "loc" for i in range(n_objects)}
-    objects["home"] = "loc"
-    init = frozenset({A("bat", "home")} | {A("at", f"b{i}", f"l{i}") for i in range(n_objects)})
-    goal = Condition(formulas=(Forall((P("?x", "obj"),), And((A("at", "?x", "home"), Not(A("in", "?x"))))),))
-    return Task(domain, Problem("p", "briefcase", objects, init, goal))
+    """The shared briefcase (``move`` carries what is in it), object ``b<i>`` starting at
+    ``l<i>``; the goal: every object at home and out of the briefcase (a forall goal)."""
+    return briefcase_task(HOME_GOAL, {f"b{i}": f"l{i}" for i in range(n_objects)})
 
 
 def _bridge_domain() -> Domain:
@@ -482,13 +458,9 @@ OPTIMAL = {"caldera-opt18-adl/p01.pddl": 7, "maintenance-opt14-adl/maintenance-1
 
 
 @pytest.fixture(scope="module")
-def adl_reference(ipc_corpus) -> tuple[Path, dict[str, dict]]:
-    """``ipc-adl`` beside the IPC corpus (or ``$SCT_IPC_ADL_CORPUS``) and its reference entries."""
-    for candidate in (os.environ.get("SCT_IPC_ADL_CORPUS"), ipc_corpus.parent / "ipc-adl"):
-        if candidate and (Path(candidate) / "reference.json").exists():
-            root = Path(candidate)
-            return root, {e["problem"]: e for e in json.loads((root / "reference.json").read_text())}
-    pytest.skip("the ADL corpus (shared/corpus/ipc-adl) is not here; set SCT_IPC_ADL_CORPUS")
+def adl_reference(adl_corpus) -> tuple[Path, dict[str, dict]]:
+    """The ADL corpus and its reference entries by problem."""
+    return adl_corpus, {e["problem"]: e for e in json.loads((adl_corpus / "reference.json").read_text())}
 
 
 def _solve_corpus(sct, adl_reference, problem, planner, timeout_s):

@@ -33,9 +33,9 @@ from sct_sdk.validators import FailureKind
 from sct_validator import PlanValidator, SctValidator
 from sct_validator.compiled import AdlAction, GroundAction
 
+from .conftest import ADL_CORPUS
 from .test_conformance_val import VALIDATE, ipc_steps, mutants
 
-ADL_CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus" / "ipc-adl"
 
 
 def A(predicate: str, *args: str) -> Atom:
@@ -431,10 +431,12 @@ def disagreement(result, val: dict) -> str | None:
 def _corpus_entries():
     from sct_sdk.corpus import read_corpus
 
-    return read_corpus(ADL_CORPUS) if (ADL_CORPUS / "manifest.json").exists() else []
+    return read_corpus(ADL_CORPUS)
 
 
-def parity(sct, entries, seeds: range, tmp_path: Path) -> tuple[int, list[str], list[bool]]:
+def parity(sct, entries, seeds: range, tmp_path: Path, val_timeout_s: float = 120) -> tuple[int, list[str], list[bool]]:
+    """Every entry's reference plan and its mutants (one set per seed) through sct's validator
+    and VAL: how many plans, the disagreements, and VAL's validity verdicts."""
     checked, disagreements, verdicts = 0, [], []
     for n, entry in enumerate(entries):
         task = sct.load_task(entry.domain_file, entry.problem_file)
@@ -445,7 +447,7 @@ def parity(sct, entries, seeds: range, tmp_path: Path) -> tuple[int, list[str], 
             plans.update({f"{name}-{seed}": p for name, p in made.items() if name != "reference"})
         folder = tmp_path / str(n)
         folder.mkdir()
-        val = val_verdicts(entry.domain_file, entry.problem_file, plans, folder)
+        val = val_verdicts(entry.domain_file, entry.problem_file, plans, folder, val_timeout_s)
         assert val["reference"]["valid"] == entry.reference["val_valid"], entry.id
         validator = PlanValidator(task)
         for name, plan_steps in plans.items():
@@ -461,18 +463,16 @@ def parity(sct, entries, seeds: range, tmp_path: Path) -> tuple[int, list[str], 
 
 
 @needs_val
-@pytest.mark.skipif(not _corpus_entries(), reason="the ADL corpus (shared/corpus/ipc-adl) is not there")
 def test_adl_corpus_reference_plans_succeed_and_mutants_match_val(sct, tmp_path):
     entries = _corpus_entries()
     checked, disagreements, verdicts = parity(sct, entries, range(3), tmp_path)
     assert len(entries) == 30 and checked > 300
-    assert True in verdicts and False in verdicts
+    assert set(verdicts) == {True, False}  # VAL found valid and invalid plans among them
     assert not disagreements, f"{len(disagreements)} of {checked} verdicts differ from VAL:\n" + "\n".join(disagreements)
 
 
 @needs_val
 @pytest.mark.slow
-@pytest.mark.skipif(not _corpus_entries(), reason="the ADL corpus (shared/corpus/ipc-adl) is not there")
 def test_adl_corpus_many_mutants_match_val(sct, tmp_path):
     checked, disagreements, _ = parity(sct, _corpus_entries(), range(3, 23), tmp_path)
     assert not disagreements, f"{len(disagreements)} of {checked} verdicts differ from VAL:\n" + "\n".join(disagreements)
