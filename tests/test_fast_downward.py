@@ -171,6 +171,15 @@ def test_tiny_timeout_is_reported_as_timeout(sct, load):
     assert result.time_s < 5
 
 
+def test_the_time_left_is_reported_rounded():
+    from sct_fast_downward.driver import DriverRun
+    from sct_fast_downward.planner import _message
+    from sct_sdk.planners import SolveOptions
+
+    message = _message(SolveStatus.TIMEOUT, DriverRun(None, "", "", 0.7, None), SolveOptions(timeout_s=0.636767))
+    assert message == "Fast Downward did not finish within 0.637 s (killed)"
+
+
 def test_tiny_memory_limit_is_reported_as_memory(sct, load):
     task = load(BLOCKS, "blocks/probBLOCKS-4-1.pddl")
     result = sct.solve(task, planner="fast-downward", memory_limit_mb=20)
@@ -218,6 +227,15 @@ def test_the_plugin_loads_without_the_wheel():
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert "'fast-downward'" in done.stdout
+
+
+def test_the_driver_is_found_without_importing_the_wheel():
+    """The wheel's import loads unified-planning (seconds); finding its driver must not."""
+    script = ("import sys; from sct_fast_downward.driver import driver_script\n"
+              "print(driver_script().name, 'up_fast_downward' in sys.modules, 'unified_planning' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["fast-downward.py", "False", "False"]
 
 
 def test_driver_failure_is_an_error_with_fast_downwards_own_words(sct, load):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -101,6 +102,21 @@ def test_blocksworld_rows_use_the_papers_integers(tmp_path):
     assert row["plan"].startswith("[[unstack, ") and row["plan"].endswith(", 1, 0]]")  # last: put-down on table 1
     assert "[hand_free, 0]" in row["init"] and "[table, 1]" in row["init"]
     assert list_term("b17", "int") == "17" and list_term("lab-bench", "name") == "lab-bench"
+
+
+def test_a_goal_the_list_format_cannot_hold_is_refused_not_cut(tmp_path):
+    """A row's goal in the list format is the whole goal: a negative goal atom is an error."""
+    from dataclasses import replace
+
+    st = build_suite("bw-align", 1)[0]
+    goal = st.task.problem.goal
+    negative = replace(goal, negative=(goal.positive[0],), positive=goal.positive[1:])
+    bad = replace(st, task=replace(st.task, problem=replace(st.task.problem, goal=negative)))
+    writer = SuiteWriter(default_sct(), get_suite("bw-align"), tmp_path / "suite", 0)
+    assert writer.row(st)["goal"].startswith("[[")
+    with pytest.raises(SctError, match=f"task {st.id}: the list format holds a goal of positive atoms only; "
+                                       f"this goal is .*\\(not {re.escape(str(goal.positive[0]))}\\)"):
+        writer.row(bad)
 
 
 def test_hard_suites_are_balanced_and_at_most_60(tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import signal
 import subprocess
@@ -35,12 +36,12 @@ class DriverRun:
 
 
 def driver_script() -> Path:
-    """The ``fast-downward.py`` driver shipped in the up-fast-downward wheel."""
-    try:
-        import up_fast_downward  # optional dependency (the fd extra), imported on use
-    except ImportError:
-        raise SctError(INSTALL_HINT) from None
-    script = Path(up_fast_downward.__file__).parent / "downward" / "fast-downward.py"
+    """The ``fast-downward.py`` driver shipped in the up-fast-downward wheel, found without
+    importing the package (its import loads unified-planning: seconds)."""
+    spec = importlib.util.find_spec("up_fast_downward")  # the optional fd extra
+    if spec is None or spec.origin is None:
+        raise SctError(INSTALL_HINT)
+    script = Path(spec.origin).parent / "downward" / "fast-downward.py"
     if not script.is_file():
         raise SctError(f"{INSTALL_HINT} (the installed wheel has no driver at {script})")
     return script

@@ -71,7 +71,7 @@ def _result(task: Task, options: SolveOptions, run: DriverRun) -> SearchResult:
 
 def _message(status: SolveStatus, run: DriverRun, options: SolveOptions) -> str:
     if run.timed_out:
-        return f"Fast Downward did not finish within {options.timeout_s:g} s (killed)"
+        return f"Fast Downward did not finish within {options.timeout_s:.3g} s (killed)"
     if status is SolveStatus.UNSOLVABLE:
         return f"Fast Downward exhausted its search space without a plan (exit code {run.exit_code})"
     if status is SolveStatus.MEMORY:

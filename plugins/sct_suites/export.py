@@ -102,6 +102,10 @@ class SuiteWriter:
         family = st.task.family
         style = self.styles[family]
         problem = st.task.problem
+        goal = problem.goal
+        if goal.negative or goal.equal or goal.not_equal or goal.formulas:
+            raise SctError(f"task {st.id}: the list format holds a goal of positive atoms only; this goal is "
+                           f"{' '.join(goal.literals())}")
         return {
             "id": st.id,
             "index": st.index,
@@ -116,7 +120,7 @@ class SuiteWriter:
             "problem_file": f"problems/{st.id}.pddl",
             "plan_file": f"plans/{st.id}.plan",
             "init": state_list(problem.init, style),
-            "goal": state_list(problem.goal.positive, style),
+            "goal": state_list(goal.positive, style),
             "plan": plan_list(st.task.plan, style),
         }
 
