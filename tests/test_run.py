@@ -1,5 +1,6 @@
 """``sct run``: the whole pipeline at toy scale, its report, resuming, and config errors."""
 
+import contextlib
 import json
 import subprocess
 import sys
@@ -36,8 +37,10 @@ def toy_args(out, *extra):
 
 @pytest.fixture(scope="module")
 def toy_run(tmp_path_factory):
+    """The toy run, started with a relative ``--out`` (the resume test goes on from elsewhere)."""
     out = tmp_path_factory.mktemp("run") / "toy"
-    result = CliRunner().invoke(cli, toy_args(out))
+    with contextlib.chdir(out.parent):
+        result = CliRunner().invoke(cli, toy_args("toy"))
     assert result.exit_code == 0, result.output
     return out, result
 
@@ -85,14 +88,31 @@ def test_the_report_says_where_the_cpo_cost_and_multiplier_went():
     assert constraint_line("base+sft", [{"step": 1, "loss": 0.3}]) == ""
 
 
-def test_a_second_run_resumes_every_stage(toy_run):
+def test_a_second_run_resumes_every_stage(toy_run, tmp_path, monkeypatch):
     out, _ = toy_run
+    monkeypatch.chdir(tmp_path)  # not where the run began: the recorded paths must still hold
     trained = (out / "models" / "1-sft" / "train.json").stat().st_mtime_ns
     again = CliRunner().invoke(cli, toy_args(out))
     assert again.exit_code == 0, again.output
     for stage in ("domain", "data", "base", "train:1-sft", "train:2-rl-cpo", "eval"):
         assert f"{stage}: done before (resumed)" in again.stderr
     assert (out / "models" / "1-sft" / "train.json").stat().st_mtime_ns == trained
+    assert len((out / "eval" / "results.jsonl").read_text().splitlines()) == 18
+
+
+def test_a_stage_resumed_from_another_directory_finds_what_earlier_stages_wrote(toy_run, tmp_path, monkeypatch):
+    """The run began with a relative ``--out``; the evaluation, redone from elsewhere, reads
+    the data folder and models by the paths the earlier stages recorded."""
+    out, _ = toy_run
+    stages = out / "stages.jsonl"
+    lines = stages.read_text().splitlines(keepends=True)
+    assert json.loads(lines[-1])["id"] == "eval"
+    stages.write_text("".join(lines[:-1]))
+    monkeypatch.chdir(tmp_path)
+    again = CliRunner().invoke(cli, toy_args(out))
+    assert again.exit_code == 0, again.output
+    assert "eval: done before (resumed)" not in again.stderr and "train:2-rl-cpo: done before (resumed)" in again.stderr
+    assert stages.read_text().splitlines(keepends=True) == lines
     assert len((out / "eval" / "results.jsonl").read_text().splitlines()) == 18
 
 

@@ -49,7 +49,8 @@ class Pipeline:
     """
 
     def __init__(self, sct: Sct, config: RunConfig, out: str | Path):
-        self.sct, self.config, self.out = sct, config, Path(out)
+        # absolute: the paths the stages record stay valid for a resume from another directory
+        self.sct, self.config, self.out = sct, config, Path(out).resolve()
         self.recipe: Recipe = sct.recipes.get(config.recipe)
         self.arms = self._arms()
         self.settings = trainer_settings(config, sct)
