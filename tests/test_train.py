@@ -217,14 +217,17 @@ def test_cpo_logs_reward_cost_multiplier_and_kl(sct, sft_run, plan_data, tmp_pat
     assert json.loads((tmp_path / "rl" / "train.json").read_text())["dual_log"] == summary.dual_log
 
 
-def test_lccs_objective_uses_the_lccs_reward(sct, sft_run, plan_data, tmp_path):
+@pytest.mark.parametrize("objective", ["lccs", "goal_fraction"])
+def test_an_objective_other_than_cpo_uses_its_reward_alone(sct, sft_run, plan_data, tmp_path, objective):
     _, sft = sft_run
-    settings = small(RLSettings, sft.model, plan_data, tmp_path / "lccs", objective="lccs", max_steps=1,
+    settings = small(RLSettings, sft.model, plan_data, tmp_path / objective, objective=objective, max_steps=1,
                      sampling=SamplingSettings(max_new_tokens=16))
     summary = train_rl(settings, sct)
     logged = [e for e in summary.log if "loss" in e]
-    assert "rewards/lccs_reward/mean" in logged[0] and "cpo/multiplier" not in logged[0]
-    assert not (tmp_path / "lccs" / DUAL_LOG).exists() and summary.dual_log is None
+    rewards = {key for key in logged[0] if key.startswith("rewards/") and key.endswith("/mean")}
+    assert rewards == {f"rewards/{objective}_reward/mean"} and "cpo/multiplier" not in logged[0]
+    assert not (tmp_path / objective / DUAL_LOG).exists() and summary.dual_log is None
+    assert summary.extra["objective"] == objective
 
 
 def test_dpo_pairs_a_validated_with_a_failed_sample(sct, plan_data):
