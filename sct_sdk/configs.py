@@ -14,6 +14,7 @@ import json
 import tomllib
 import types
 import typing
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -26,6 +27,13 @@ T = TypeVar("T")
 def choice(default: Any, *choices: str) -> Any:
     """A dataclass field whose value must be one of ``choices``."""
     return dataclasses.field(default=default, metadata={"choices": choices})
+
+
+def check_choice(where: str, value: str, choices: Sequence[str]) -> None:
+    """``ConfigError`` for field ``where`` unless ``value`` is one of ``choices`` (for choices
+    known only later than the file is read, e.g. registered components)."""
+    if value not in choices:
+        raise ConfigError(where, f"'{value}' is not allowed (allowed: {', '.join(choices)})")
 
 
 def name_values(pairs: tuple[str, ...] | list[str], option: str) -> dict[str, Any]:
@@ -156,8 +164,8 @@ def _convert(hint: Any, value: Any, where: str, choices: tuple[str, ...] | None)
     if hint is str:
         if not isinstance(value, str):
             raise ConfigError(where, f"expected a string, got {value!r}")
-        if choices and value not in choices:
-            raise ConfigError(where, f"'{value}' is not allowed (allowed: {', '.join(choices)})")
+        if choices:
+            check_choice(where, value, choices)
         return value
     if hint is Any:
         return value

@@ -19,10 +19,12 @@ from sct_data import (
     build_dataset,
     load_dataset,
     problem_key,
+    single_domain_mix,
 )
 from sct_data.builder import DatasetBuilder
 from sct_suites import get_suite
 
+from sct_sdk import Sct, create_plugin_manager, hookimpl
 from sct_sdk.errors import SctError
 from sct_sdk.listformat import extract_final
 from sct_sdk.model import Task
@@ -187,6 +189,40 @@ def test_cli_bad_input_exits_2(tmp_path, args, message):
     result = run("data", "build", "--n", "4", "--out", str(tmp_path / "out"), *args)
     assert result.exit_code == 2, result.output
     assert message in result.output
+
+
+def test_cli_refuses_an_unknown_cot_writer_listing_the_registered_ones(tmp_path):
+    result = run("data", "build", "--n", "4", "--cot", "haiku", "--out", str(tmp_path / "out"))
+    assert result.exit_code == 2
+    assert result.stderr == ("error: unknown CoT writer 'haiku' (available: compact, llm, symbol-only, symbolic, "
+                             "none, tool-critique)\n")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_plugins_cot_writer_is_a_cot_value(tmp_path):
+    from sct_data import cot_names
+
+    from sct_sdk.listformat import format_plan
+
+    class Terse:
+        name = "terse"
+
+        def write(self, task, plan, trace=None):
+            return f"{len(plan)} steps.\n<FINAL>{format_plan(plan)}</FINAL>"
+
+    class Plugin:
+        @hookimpl
+        def sct_register_cot_writers(self, register):
+            register(Terse())
+
+    sct = Sct(create_plugin_manager(plugins=[Plugin()]))
+    assert cot_names(sct) == ("compact", "llm", "symbol-only", "symbolic", "terse", "none", "tool-critique")
+    mix = replace(single_domain_mix(sct, domain="blocksworld", n=3, max_length=4), exclude=())
+    rows = build_dataset(sct, tmp_path, BuildConfig(mix=mix, cot="terse"), workers=2).rows  # forked workers
+    assert len(rows) == 3 and {row["cot"] for row in rows} == {"terse"}
+    for row in rows:
+        assert row["messages"][-1] == {"role": "assistant",
+                                       "content": f"{row['plan_length']} steps.\n<FINAL>{row['plan']}</FINAL>"}
 
 
 def test_public_names_resolve():

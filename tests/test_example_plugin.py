@@ -10,12 +10,13 @@ import shutil
 import subprocess
 import sys
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from sct_sdk import Plan, Sct, SolveStatus, Task, create_plugin_manager
-from sct_sdk.errors import PlanFormatError
+from sct_sdk.errors import PlanFormatError, SctError
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "docs" / "example-plugin"
@@ -89,7 +90,7 @@ def test_installed_plugin_is_listed_with_version_and_hooks(site):
         "name": "example",
         "version": VERSION,
         "distribution": "sct-example",
-        "hooks": ["sct_parse_plan", "sct_register_commands", "sct_register_planners"],
+        "hooks": ["sct_parse_plan", "sct_register_commands", "sct_register_cot_writers", "sct_register_planners"],
     }
     assert {"pddl", "search", "validator", "fast-downward"} <= set(records)
 
@@ -150,6 +151,94 @@ def test_bfs_command_json_and_exit_statuses(site, blocks, ipc_corpus, tmp_path):
     out = run_sct(site, "bfs", "--timeout", "0.1", str(freecell / "domain.pddl"), str(freecell / "probfreecell-2-1.pddl"))
     assert (out.returncode, out.stdout) == (3, "")
     assert out.stderr.startswith("bfs: timeout after ")
+
+
+@pytest.fixture()
+def with_example(monkeypatch) -> Sct:
+    """The installed plugins and the example package from its source tree (a module a fresh
+    worker registers when ``BuildConfig.plugins`` names it)."""
+    monkeypatch.syspath_prepend(str(EXAMPLE))
+    import sct_example.plugin
+
+    return Sct(create_plugin_manager(plugins=[sct_example.plugin]))
+
+
+def read_rows(folder: Path) -> list[dict]:
+    return [json.loads(line) for split in ("train", "held_out") if (folder / f"{split}.jsonl").exists()
+            for line in (folder / f"{split}.jsonl").read_text().splitlines()]
+
+
+def assert_countdown_rows(sct: Sct, rows: list[dict]) -> None:
+    """Every row's assistant turn is what the ``countdown`` writer writes for its task and plan."""
+    from sct_example.countdown import CountdownCotWriter
+
+    writer = CountdownCotWriter(sct)
+    domain = sct.domain_sources.get("blocksworld").load_domain()
+    assert rows
+    for row in rows:
+        task = Task(domain, sct.parse_problem(row["problem_pddl"], domain))
+        text = writer.write(task, sct.parse_plan(row["plan"], task))
+        assert row["cot"] == "countdown" and row["messages"][-1] == {"role": "assistant", "content": text}
+        assert "\n0 goals left\n<FINAL>" in text
+
+
+def test_installed_cot_writer_builds_data_with_sct_data_build(site, with_example, tmp_path):
+    out = run_sct(site, "data", "build", "--domain", "blocksworld", "--n", "3", "--max-length", "6", "--cot",
+                  "countdown", "--workers", "1", "--no-plot", "--out", str(tmp_path / "data"))
+    assert out.returncode == 0, out.stderr
+    assert_countdown_rows(with_example, read_rows(tmp_path / "data"))
+    refused = run_sct(site, "data", "build", "--cot", "count-up", "--out", str(tmp_path / "refused"))
+    assert refused.returncode == 2
+    assert refused.stderr == ("error: unknown CoT writer 'count-up' (available: compact, countdown, llm, symbol-only, "
+                              "symbolic, none, tool-critique)\n")
+
+
+def test_run_config_takes_the_cot_writer_and_its_data_stage_uses_it(with_example, tmp_path):
+    from sct_run.config import load_run_config
+    from sct_run.pipeline import Pipeline
+
+    data = {"cot": "countdown", "n": 3, "held_out": 0.25, "workers": 1, "extra": []}
+    run = Pipeline(with_example, load_run_config(None, {"data": data, "eval": {"n": 1}}), tmp_path / "run")
+    assert [arm.cot for arm in run.arms] == ["countdown"]
+    assert_countdown_rows(with_example, read_rows(Path(run._data(run._domain(), "countdown", True).folder)))
+    arms = {"arms": [{"label": "countdown", "cot": "countdown"}, {"label": "plan"}], "data": {"cot": "none"}}
+    assert [arm.cot for arm in Pipeline(with_example, load_run_config(None, arms), tmp_path / "arms").arms] == [
+        "countdown", "none"]
+
+
+class SpawnExecutor:
+    """One worker process started afresh (as where ``fork`` is missing, or a Ray task): it has the
+    installed plugins and ``BuildConfig.plugins`` only."""
+
+    workers = 1
+
+    def __init__(self):
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+
+    def submit(self, fn, *args):
+        return self.pool.submit(fn, *args)
+
+    def shutdown(self) -> None:
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def test_fresh_workers_find_the_cot_writer_of_build_config_plugins(with_example, tmp_path):
+    from sct_data import BuildConfig, DatasetBuilder, single_domain_mix
+
+    mix = replace(single_domain_mix(with_example, domain="blocksworld", n=3, max_length=6), exclude=())
+    runner = SpawnExecutor()
+    try:
+        with pytest.raises(SctError, match=r"^unknown CoT writer 'countdown' \(available: compact, llm, symbol-only, "
+                                           r"symbolic, none, tool-critique\)$"):  # the worker's plugins lack it
+            DatasetBuilder(with_example, BuildConfig(mix=mix, cot="countdown"), tmp_path / "a", runner).build()
+        config = BuildConfig(mix=mix, cot="countdown", plugins=("sct_example.plugin",))
+        rows = DatasetBuilder(with_example, config, tmp_path / "b", runner).build().rows
+    finally:
+        runner.shutdown()
+    assert_countdown_rows(with_example, rows)
 
 
 # --- the plugin's modules, in this process --------------------------------------------------

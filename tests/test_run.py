@@ -232,7 +232,8 @@ def test_arms_refuse_datasets_that_hold_different_problems(tmp_path):
      "a stage of kind 'rl' needs an objective out of cpo, goal_fraction, lccs, success, not 'adam'"),
     ([{"label": "a", "stages": ["sft-cpo"]}], "arms[0].stages", "a stage of kind 'sft' takes no objective"),
     ([{"label": "a"}, {"label": "a", "cot": "compact"}], "arms", "arm labels repeat: a, a"),
-    ([{"label": "a", "cot": "verse"}], "arms[0].cot", "'verse' is not allowed (allowed: symbolic, symbol-only"),
+    ([{"label": "a", "cot": "verse"}], "arms[0].cot",
+     "'verse' is not allowed (allowed: compact, llm, symbol-only, symbolic, none, tool-critique)"),
     ([{"label": "a", "recipe": "SCT_PPO"}], None, "unknown recipe 'SCT_PPO'"),
     ([{"label": "a", "stages": []}], "arms[0].stages", "arm 'a' trains nothing: give it a stage"),
     ([{"label": "a", "recipe": "Majority-Vote", "stages": ["sft"]}], "arms[0].recipe",
@@ -251,8 +252,6 @@ def test_arm_errors_name_the_field(tmp_path, arms, field, message):
 
 @pytest.mark.parametrize("overrides, message", [
     ({"data": {"nn": 3}}, "config field 'data.nn': unknown field (allowed: mix, n, held_out, cot"),
-    ({"data": {"cot": "poetry"}}, "config field 'data.cot': 'poetry' is not allowed (allowed: symbolic, symbol-only, compact, llm, "
-                                  "tool-critique, none)"),
     ({"data": {"extra": [{"suite": "bw-small-gather", "n": 0}]}}, "config field 'data.extra[0].n': must be at least 1"),
     ({"data": {"mix": "paper", "extra": [{"suite": "bw-small-gather", "n": 5}]}},
      "config field 'data.extra': extra training problems go with mix = \"domain\" (the paper's mix is fixed; "
@@ -271,6 +270,43 @@ def test_config_errors_name_the_field(overrides, message):
     with pytest.raises(ConfigError) as info:
         load_run_config(None, overrides)
     assert message in str(info.value)
+
+
+def test_cot_names_are_the_registered_writers_and_the_data_modes(sct, tmp_path):
+    """``data.cot``, ``arms[i].cot`` and a recipe's CoT are checked against the Sct's CoT writers
+    (sorted), then ``none`` and ``tool-critique``, before any work; a plugin's writer is one."""
+    from sct_run.pipeline import Pipeline
+    from sct_sdk.recipes import Recipe, Stage
+
+    class Plugin:
+        @hookimpl
+        def sct_register_cot_writers(self, register):
+            register(replace(sct.cot_writers.get("compact"), name="haiku"))
+
+        @hookimpl
+        def sct_register_recipes(self, register):
+            register(Recipe("ODD", "trains on a writer nobody registers", cot="odd", stages=(Stage("sft"),)))
+
+    def refused(sct, overrides):
+        with pytest.raises(ConfigError) as info:
+            Pipeline(sct, load_run_config(None, overrides), tmp_path / "refused")
+        assert not (tmp_path / "refused").exists()
+        return str(info.value)
+
+    allowed = "(allowed: compact, llm, symbol-only, symbolic, none, tool-critique)"
+    assert refused(sct, {"data": {"cot": "poetry"}}) == f"config field 'data.cot': 'poetry' is not allowed {allowed}"
+    assert refused(sct, {"data": {"cot": "haiku"}}) == f"config field 'data.cot': 'haiku' is not allowed {allowed}"
+    assert refused(sct, {"arms": [{"label": "a"}, {"label": "b", "cot": "haiku"}]}) == (
+        f"config field 'arms[1].cot': 'haiku' is not allowed {allowed}")
+    extended = Sct(create_plugin_manager(plugins=[Plugin()]))
+    assert refused(extended, {"recipe": "ODD", "data": {"cot": None}}) == (
+        "config field 'recipe': recipe 'ODD' trains on CoT 'odd', which no plugin registers (allowed: compact, "
+        "haiku, llm, symbol-only, symbolic, none, tool-critique)")
+    run = Pipeline(extended, load_run_config(None, {"data": {"cot": "haiku"}}), tmp_path / "run")
+    assert [arm.cot for arm in run.arms] == ["haiku"]
+    arms = Pipeline(extended, load_run_config(None, {"arms": [{"label": "h", "cot": "haiku"}, {"label": "n"}]}),
+                    tmp_path / "arms")
+    assert [arm.cot for arm in arms.arms] == ["haiku", "none"]
 
 
 @pytest.mark.parametrize("overrides, message", [

@@ -12,16 +12,15 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 _EXPORTS = {
-    "BuildConfig": "config", "BuildResult": "builder", "COT_CHOICES": "config", "DatasetBuilder": "builder",
-    "MESSAGE_KEYS": "output",
+    "BuildConfig": "config", "BuildResult": "builder", "DatasetBuilder": "builder", "MESSAGE_KEYS": "output",
     "Mix": "mix", "MixEntry": "mix", "PAPER_MIX": "mix", "RandomWalkFamily": "walk", "RandomWalkSampler": "walk",
-    "WalkSource": "mix", "domain_text_of": "domain_mix", "held_out_for": "mix", "load_dataset": "output",
-    "problem_key": "problems", "single_domain_mix": "domain_mix",
+    "WalkSource": "mix", "cot_names": "units", "domain_text_of": "domain_mix", "held_out_for": "mix",
+    "load_dataset": "output", "problem_key": "problems", "single_domain_mix": "domain_mix",
 }
 
 __all__ = [
-    "COT_CHOICES", "MESSAGE_KEYS", "PAPER_MIX", "BuildConfig", "BuildResult", "DatasetBuilder", "Mix", "MixEntry", "RandomWalkFamily",
-    "RandomWalkSampler", "WalkSource", "build_dataset", "domain_text_of", "held_out_for", "load_dataset",
+    "MESSAGE_KEYS", "PAPER_MIX", "BuildConfig", "BuildResult", "DatasetBuilder", "Mix", "MixEntry", "RandomWalkFamily",
+    "RandomWalkSampler", "WalkSource", "build_dataset", "cot_names", "domain_text_of", "held_out_for", "load_dataset",
     "problem_key", "single_domain_mix",
 ]
 
@@ -29,11 +28,12 @@ if TYPE_CHECKING:
     from sct_sdk import Sct
 
     from .builder import BuildResult, DatasetBuilder
-    from .config import COT_CHOICES, BuildConfig
+    from .config import BuildConfig
     from .domain_mix import domain_text_of, single_domain_mix
     from .mix import PAPER_MIX, Mix, MixEntry, WalkSource, held_out_for
     from .output import MESSAGE_KEYS, load_dataset
     from .problems import problem_key
+    from .units import cot_names
     from .walk import RandomWalkFamily, RandomWalkSampler
 
 

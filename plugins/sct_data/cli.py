@@ -12,7 +12,6 @@ from sct_sdk.errors import SctError
 from sct_sdk.prompts import DEFAULT_PROMPT_STYLE, PROMPT_STYLES
 from sct_sdk.suites import PAPER_BUCKETS
 
-from .config import COT_CHOICES
 from .domain_mix import (
     DEFAULT_GOAL,
     DEFAULT_HELD_OUT,
@@ -50,8 +49,9 @@ def _weights(text: str) -> tuple[int, ...]:
                    f"else {DEFAULT_N:,}].")
 @click.option("--held-out", type=click.FloatRange(0, 1, max_open=True), default=None,
               help="Held-out share of all problems [default: the paper's counts, else 0.1].")
-@click.option("--cot", type=click.Choice(COT_CHOICES), default="symbolic", show_default=True,
-              help="CoT writer for the assistant turn; 'none' for plan-only targets.")
+@click.option("--cot", metavar="NAME", default="symbolic", show_default=True,
+              help="A registered CoT writer for the assistant turn (built-in: symbolic, symbol-only, compact, llm); "
+                   "'none' for plan-only targets, 'tool-critique' for check_plan tool conversations.")
 @click.option("--model", default=None, help="Language model of the 'llm' CoT writer.")
 @click.option("--planner", default="gbfs", show_default=True, help="Planner of the sub-optimal/diverse plans.")
 @click.option("--suboptimal", type=click.FloatRange(0, 1), default=0.25, show_default=True,
@@ -85,7 +85,8 @@ def build_command(domain, problems, sampler, n, held_out, cot, model, planner, s
     with the columns reward functions need, as JSONL and Parquet.
 
     An interrupted build resumes when run again with the same options.
-    Exit status: 0 built, 2 bad input (unknown suite or domain, unsolvable domain, impossible length target).
+    Exit status: 0 built, 2 bad input (unknown suite, domain or CoT writer, unsolvable domain, impossible
+    length target).
     """
     from dataclasses import replace
 

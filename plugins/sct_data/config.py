@@ -15,17 +15,17 @@ from sct_sdk.errors import SctError
 
 from .mix import PAPER_MIX, Mix, MixEntry, WalkSource
 
-COT_CHOICES = ("symbolic", "symbol-only", "compact", "llm", "tool-critique", "none")
-
 
 @dataclass(frozen=True)
 class BuildConfig:
     """A dataset build.
 
-    ``cot``: the CoT writer for the assistant turn, ``"none"`` for plan-only targets
+    ``cot``: the registered CoT writer for the assistant turn, ``"none"`` for plan-only targets
     (``<FINAL>plan</FINAL>``), or ``"tool-critique"`` for conversations that check a draft with
-    the ``check_plan`` tool and then answer (``sct_data.critique``).  ``suboptimal``: the fraction of problems (with optimal length
-    below ``planner_max_length``) whose target plan is the ``planner``'s plan, with its search
+    the ``check_plan`` tool and then answer (``sct_data.critique``); the builder checks it
+    against the CoT writers of its ``Sct`` (``sct_data.cot_names``).  ``suboptimal``: the
+    fraction of problems (with optimal length below ``planner_max_length``) whose target plan is
+    the ``planner``'s plan, with its search
     trace, instead of the certified optimal one; such plans may be longer than optimal.
     ``repeats``: training problems may repeat one another (small problem spaces, e.g. stacks of
     3-5 blocks, then keep their share of the mix); never a held-out problem or an evaluation task.
@@ -50,8 +50,6 @@ class BuildConfig:
     plugins: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
-        if self.cot not in COT_CHOICES:
-            raise SctError(f"unknown CoT writer '{self.cot}' (available: {', '.join(COT_CHOICES)})")
         if self.cot == "llm" and not self.model:
             raise SctError("the 'llm' CoT writer needs a language model: give --model NAME")
         if not 0 <= self.suboptimal <= 1:

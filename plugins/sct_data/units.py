@@ -45,6 +45,9 @@ if TYPE_CHECKING:
 #: the CoT writers that read a search trace (the others get none).
 TRACED_WRITERS = ("symbolic", "symbol-only")
 
+#: the ``cot`` values that are no CoT writer: plan-only targets and tool-critique conversations
+DATA_MODES = ("none", CRITIQUE_COT)
+
 #: draws of a task from one family before a repeating family yields to the next
 FAMILY_ATTEMPTS = 4
 
@@ -84,9 +87,9 @@ class WorkerContext:
 
             sct = Sct(create_plugin_manager(plugins=[importlib.import_module(name) for name in config.plugins]))
         ctx = cls(config, sct)
+        ctx.writer = ctx._writer()  # first: an unknown CoT writer is refused before any parsing
         for entry in config.mix.entries:
             ctx.families[entry.name] = ctx._families(entry)
-        ctx.writer = ctx._writer()
         return ctx
 
     def _families(self, entry: MixEntry) -> tuple:
@@ -116,13 +119,21 @@ class WorkerContext:
 
     def _writer(self):
         cot = self.config.cot
-        if cot in ("none", CRITIQUE_COT):
+        if cot in DATA_MODES:
             return None
+        if cot not in self.sct.cot_writers:
+            raise SctError(f"unknown CoT writer '{cot}' (available: {', '.join(cot_names(self.sct))})")
         if cot == "llm":
             from sct_cot import LlmCotWriter
 
             return LlmCotWriter(model=self.config.model, sct=self.sct, seed=self.config.mix.seed)
         return self.sct.cot_writers.get(cot)
+
+
+def cot_names(sct: "Sct") -> tuple[str, ...]:
+    """The ``BuildConfig.cot`` values a build on ``sct`` takes: the names of its registered CoT
+    writers (sorted), then ``DATA_MODES``."""
+    return (*sct.cot_writers.names(), *DATA_MODES)
 
 
 def registered_suite(sct: "Sct", name: str | None) -> Suite:

@@ -7,7 +7,8 @@ have) with plan-only targets (``data.cot = "none"``: a model built from scratch 
 2,000-token CoT in minutes) in the ``compact`` prompt style (the states only), a 4-layer Llama
 model (width 192) built from a word-level tokenizer trained on the data, SFT, then CPO,
 evaluated greedily on 200 held-out problems and on ``bw-classic``.  Every section's fields are
-checked when the file is read.  A table named after a registered trainer's kind (``[sft]``,
+checked when the file is read; names of registered components (CoT writers, suites, trainers)
+are checked by the pipeline against its ``Sct``.  A table named after a registered trainer's kind (``[sft]``,
 ``[rl]``, ``[dpo]``, a plugin's) takes the fields of that trainer's settings (less ``model``,
 ``data`` and ``output_dir``, which the pipeline sets), starting from the trainer's defaults
 (the paper's values); :func:`trainer_settings` checks them against the registered trainers.
@@ -20,7 +21,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from sct_data import COT_CHOICES, held_out_for
+from sct_data import held_out_for
 
 from sct_sdk.configs import choice, from_mapping, to_mapping
 from sct_sdk.errors import ConfigError
@@ -70,7 +71,8 @@ class ExtraData:
 
 @dataclass(frozen=True)
 class DataConfig:
-    """The training build (``sct data build``); ``cot`` overrides the recipe's CoT writer.
+    """The training build (``sct data build``); ``cot`` overrides the recipe's CoT writer (a
+    registered one, ``none`` or ``tool-critique``: the pipeline checks it, ``sct_data.cot_names``).
 
     ``mix="domain"``: problems of the run's domain (the families of its registered suite
     ``suite``, by default the first suite of the domain; random walks for a domain without
@@ -87,7 +89,7 @@ class DataConfig:
     mix: str = choice("domain", "domain", "paper")
     n: int = 800
     held_out: float = 0.1
-    cot: str | None = choice(None, *COT_CHOICES)
+    cot: str | None = None
     suite: str | None = None
     lengths: str = choice("buckets", "buckets", "natural")
     min_length: int = 1
@@ -176,7 +178,7 @@ class ArmConfig:
 
     label: str
     recipe: str = "SCT"
-    cot: str | None = choice(None, *COT_CHOICES)
+    cot: str | None = None
     stages: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Callable, TypeVar
 
 from sct_sdk import Sct
+from sct_sdk.configs import check_choice
 from sct_sdk.errors import ConfigError, SctError
 from sct_sdk.files import claim_folder, read_text, write_json_atomic
 from sct_sdk.progress import ProgressTask
@@ -88,7 +89,24 @@ class Pipeline:
             arms.append(Arm(cfg.label, recipe, cfg.cot or data_cot or recipe.cot or "none", stages))
         return tuple(arms)
 
+    def _check_cots(self) -> None:
+        """Every CoT the run names is a registered CoT writer or a data mode (``sct_data.cot_names``),
+        reported under the field that names it: ``data.cot``, ``arms[i].cot``, else the recipe."""
+        from sct_data import cot_names
+
+        allowed = cot_names(self.sct)
+        named = {"data.cot": self.config.data.cot, **{f"arms[{i}].cot": a.cot for i, a in enumerate(self.config.arms)}}
+        for field, cot in named.items():
+            if cot is not None:
+                check_choice(field, cot, allowed)
+        for index, arm in enumerate(self.arms):
+            if arm.cot not in allowed:  # the recipe's
+                raise ConfigError(f"arms[{index}].recipe" if self.config.arms else "recipe",
+                                  f"recipe '{arm.recipe.name}' trains on CoT '{arm.cot}', which no plugin registers "
+                                  f"(allowed: {', '.join(allowed)})")
+
     def _check_config(self) -> None:
+        self._check_cots()
         authors: dict[str, str | None] = {}
         for index, arm in enumerate(self.arms):
             recipe, config = arm.recipe, self.config

@@ -19,6 +19,13 @@ def sct_parse_plan(text):  # an implementation takes only the hook arguments it 
 
 
 @hookimpl
+def sct_register_cot_writers(sct, register):
+    from .countdown import CountdownCotWriter  # imported when the writers are first asked for
+
+    register(CountdownCotWriter(sct))
+
+
+@hookimpl
 def sct_register_commands(cli):
     from .commands import bfs
 
