@@ -307,6 +307,20 @@ def test_logprobs_are_returned_for_every_generated_token(client):
         client.chat.completions.create(model="tiny", messages=USER, top_logprobs=2)
 
 
+def test_a_stream_carries_the_logprobs_of_its_tokens(client):
+    whole = client.chat.completions.create(model="tiny", messages=USER, max_tokens=6, temperature=0, logprobs=True,
+                                           top_logprobs=2)
+    chunks = list(client.chat.completions.create(model="tiny", messages=USER, max_tokens=6, temperature=0,
+                                                 logprobs=True, top_logprobs=2, stream=True))
+    streamed = [t for c in chunks for choice in c.choices if choice.logprobs for t in choice.logprobs.content]
+    expected = whole.choices[0].logprobs.content
+    assert [(t.token, [x.token for x in t.top_logprobs]) for t in streamed] == [
+        (t.token, [x.token for x in t.top_logprobs]) for t in expected]
+    assert [t.logprob for t in streamed] == pytest.approx([t.logprob for t in expected], abs=1e-5)
+    assert "".join(c.choices[0].delta.content or "" for c in chunks if c.choices) == whole.choices[0].message.content
+    assert [c.choices[0].finish_reason for c in chunks if c.choices[0].logprobs] == [whole.choices[0].finish_reason]
+
+
 ODD_VALUES = [None, True, -1, 0, 1.5, "x", "", [], [1], ["a", 2], {}, {"type": 1}, 2**70]
 
 

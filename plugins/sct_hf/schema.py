@@ -95,9 +95,6 @@ def _check_combinations(options: ChatOptions) -> None:
     """What the schema alone cannot say: options that need others, and what is refused."""
     if options.top_logprobs is not None and not options.logprobs:
         raise ChatRequestError("top_logprobs: needs logprobs=true", param="top_logprobs")
-    if options.logprobs and options.stream:
-        raise ChatRequestError("logprobs: not supported with stream=true; send stream=false for log-probabilities",
-                               param="logprobs")
     if options.response_format is not None and options.response_format.get("type", "text") != "text":
         raise ChatRequestError(f"response_format: only {{'type': 'text'}} is supported; this server does not "
                                f"constrain replies to JSON, got {options.response_format!r}", param="response_format")

@@ -1,7 +1,8 @@
 """A reply streamed as server-sent events in OpenAI's chunk format: a chunk with each
 choice's role, chunks of content as it is generated, each choice's tool calls and
-``finish_reason`` at the end, a ``usage`` chunk when ``stream_options.include_usage``, and
-``data: [DONE]``."""
+``finish_reason`` at the end (with ``logprobs`` asked for, that chunk carries the choice's
+``logprobs.content``, every token's: they are computed from the logits once the row ends), a
+``usage`` chunk when ``stream_options.include_usage``, and ``data: [DONE]``."""
 
 from __future__ import annotations
 
@@ -33,11 +34,13 @@ async def stream_reply(batcher: "Batcher", prompt: "Prompt", options: dict[str, 
     def chunk(choices: list[dict], usage: dict[str, int] | None = None) -> bytes:
         return _event(completion_chunk(completion_id, created, name, choices, usage, include_usage))
 
-    def delta(index: int, content: dict[str, Any], finish: str | None = None) -> dict[str, Any]:
-        return {"index": index, "delta": content, "logprobs": None, "finish_reason": finish}
+    def delta(index: int, content: dict[str, Any], finish: str | None = None,
+              logprobs: dict[str, Any] | None = None) -> dict[str, Any]:
+        return {"index": index, "delta": content, "logprobs": logprobs, "finish_reason": finish}
 
     def last(choice: dict[str, Any], sent: str) -> bytes:
-        """The end of one choice: the rest of its content, its tool calls, its ``finish_reason``."""
+        """The end of one choice: the rest of its content, its tool calls, its ``finish_reason``
+        (and its log-probabilities)."""
         message, out = choice["message"], b""
         content = message.get("content") or ""
         if content.startswith(sent) and len(content) > len(sent):
@@ -45,7 +48,7 @@ async def stream_reply(batcher: "Batcher", prompt: "Prompt", options: dict[str, 
         calls = [{"index": k, **call} for k, call in enumerate(message.get("tool_calls") or [])]
         if calls:
             out += chunk([delta(choice["index"], {"tool_calls": calls})])
-        return out + chunk([delta(choice["index"], {}, choice["finish_reason"])])
+        return out + chunk([delta(choice["index"], {}, choice["finish_reason"], choice.get("logprobs"))])
 
     deltas: asyncio.Queue[tuple[int, str]] = asyncio.Queue()
     reply = asyncio.ensure_future(batcher.generate(prompt, on_text=lambda i, d: deltas.put_nowait((i, d)), **options))
