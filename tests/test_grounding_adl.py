@@ -212,8 +212,9 @@ def test_incremental_derivation_equals_derivation_from_scratch(seed):
         random_walk_agrees_with_full_derivation(compile_task(task), seed)
 
 
-@pytest.mark.parametrize("name", ["folding-opt23-adl/p01.pddl", "openstacks-opt08-adl/p02.pddl",
-                                  "recharging-robots-opt23-adl/p01.pddl"])
+# (folding's axioms are over static predicates only: folded at grounding, see test_grounding_axioms)
+@pytest.mark.parametrize("name", ["openstacks-opt08-adl/p02.pddl", "openstacks-opt08-adl/p03.pddl",
+                                  "recharging-robots-opt23-adl/p05.pddl"])
 def test_incremental_derivation_on_corpus_axioms(name, adl_corpus):
     from sct_sdk import Sct
 
@@ -238,7 +239,7 @@ def naive_derive(c: CompiledTask, state: int) -> int:
 
 
 @pytest.mark.parametrize("problem", ["blocks-axioms/p03.pddl", "power/p03.pddl", "signals/p02.pddl"])
-def test_counting_fixpoint_equals_the_textbook_fixpoint(problem):
+def test_semi_naive_fixpoint_equals_the_textbook_fixpoint(problem):
     import random
 
     from sct_sdk import Sct

@@ -12,8 +12,8 @@ from ..budget import check
 from ..errors import SctError
 from ..model import ActionSchema, Atom, Condition, Step, Task, is_variable
 from .compiled import AxiomLayer, CompiledTask
-from .normalize import GENERATED, NormalTask, normalize
-from .reachability import fluent_predicates, key_getter, reachable
+from .normalize import GENERATED, NormalAxiom, NormalTask, normalize
+from .reachability import Getter, fluent_predicates, key_getter, reachable, tuple_getter
 
 
 def _mask(indices) -> int:
@@ -128,15 +128,15 @@ class _Rules:
     """The STRIPS-shaped schemas that reachability grounds for an ADL task: each action (its
     literal precondition, its plain adds), each conditional effect (the action's precondition
     and the effect's condition, over the action's and the effect's parameters, adding what
-    the effect adds) and each axiom (body -> head)."""
+    the effect adds) and each axiom of a fluent derived predicate (body -> head)."""
 
     actions: list[ActionSchema]
     #: (action index, effect index, schema)
     effects: list[tuple[int, int, ActionSchema]]
-    axioms: list[ActionSchema]
+    axioms: list[tuple[NormalAxiom, ActionSchema]]
 
     @classmethod
-    def of(cls, normal: NormalTask) -> _Rules:
+    def of(cls, normal: NormalTask, static: frozenset[str]) -> _Rules:
         actions, effects = [], []
         for i, act in enumerate(normal.actions):
             a, pre = act.schema, act.precondition
@@ -146,35 +146,144 @@ class _Rules:
                                  pre.equal + e.condition.equal, pre.not_equal + e.condition.not_equal)
                 effects.append((i, k, ActionSchema(f"{a.name}{GENERATED}{k}", (*a.parameters, *e.parameters),
                                                    cond, e.add)))
-        axioms = [ActionSchema(f"{GENERATED}axiom{j}", ax.parameters, ax.body, (ax.head,))
-                  for j, ax in enumerate(normal.axioms)]
-        return cls(actions, effects, axioms)
+        return cls(actions, effects, _axiom_schemas(normal, lambda p: p not in static))
 
     @property
     def all(self) -> list[ActionSchema]:
-        return [*self.actions, *(s for _, _, s in self.effects), *self.axioms]
+        return [*self.actions, *(s for _, _, s in self.effects), *(s for _, s in self.axioms)]
+
+
+def _axiom_schemas(normal: NormalTask, keep) -> list[tuple[NormalAxiom, ActionSchema]]:
+    """The axioms whose head predicate ``keep`` accepts, each with its schema for reachability."""
+    return [(ax, ActionSchema(f"{GENERATED}axiom{j}", ax.parameters, ax.body, (ax.head,)))
+            for j, ax in enumerate(normal.axioms) if keep(ax.head.predicate)]
+
+
+def _static_predicates(normal: NormalTask, fluents: frozenset[str]) -> frozenset[str]:
+    """The derived predicates whose rules use, transitively, only static predicates (no rule of
+    them mentions a fluent, nor a derived predicate that does; no action changes them)."""
+    changing: set[str] = set()
+    grew = True
+    while grew:
+        grew = False
+        for ax in normal.axioms:
+            head = ax.head.predicate
+            if head not in changing and any(a.predicate in fluents or a.predicate in changing
+                                            for a in (*ax.body.positive, *ax.body.negative)):
+                changing.add(head)
+                grew = True
+    return frozenset(normal.strata) - changing - fluents
+
+
+def _static_derived_atoms(task: Task, normal: NormalTask, static: frozenset[str],
+                          fluents: frozenset[str]) -> frozenset[Atom]:
+    """The true atoms of the ``static`` derived predicates, exactly: their rules grounded by
+    reachability over the static atoms (which over-approximates where they negate derived
+    atoms) and evaluated layer by layer from no derived atom."""
+    axioms = _axiom_schemas(normal, static.__contains__)
+    if not axioms:
+        return frozenset()
+    facts, bindings = reachable(task, [s for _, s in axioms], fluents | static)
+    ground, fact_index = _fact_index(facts, static)
+    state = 0
+    for layer in _axiom_layers(axioms, bindings, fact_index, static):
+        state = layer.evaluate(state)
+    return frozenset(Atom(p, args) for i, (p, args) in enumerate(ground) if state >> i & 1)
+
+
+def _prune_generated(rules: _Rules, goal: Condition, facts: dict[str, dict], bindings: dict[str, list]) -> None:
+    """Drop the generated derived atoms that nothing needs, and their rules (Fast Downward's
+    relevance analysis of axioms): a generated atom is needed where a reachable operator's
+    precondition, an effect's condition or the goal uses it, or a rule of a needed derived atom
+    does (the domain's derived atoms are all kept)."""
+    generated = {ax.head.predicate for ax, _ in rules.axioms if ax.head.predicate.startswith(GENERATED)}
+    if not generated:
+        return
+
+    def literals(schema: ActionSchema, atoms) -> list[tuple[str, Getter]]:
+        return [(a.predicate, _arguments(schema, a)) for a in atoms if a.predicate in generated]
+
+    needed: set[tuple[str, tuple]] = set()
+    todo: list[tuple[str, tuple]] = []
+
+    def use(uses: list[tuple[str, Getter]], rows) -> None:
+        for args in rows:
+            for p, get in uses:
+                fact = (p, get(args))
+                if fact not in needed:
+                    needed.add(fact)
+                    todo.append(fact)
+
+    for schema in (*rules.actions, *(s for _, _, s in rules.effects)):
+        pre = schema.precondition
+        use(literals(schema, pre.positive + pre.negative), bindings[schema.name])
+    use(literals(ActionSchema("goal", ()), goal.positive + goal.negative), [()])
+    producers: dict[tuple[str, tuple], list[tuple[list, tuple]]] = {}
+    heads: dict[str, Getter] = {}
+    for ax, schema in rules.axioms:
+        uses = literals(schema, ax.body.positive + ax.body.negative)
+        head = ax.head.predicate
+        if head not in generated:
+            use(uses, bindings[schema.name])
+            continue
+        heads[schema.name] = get = _arguments(schema, ax.head)
+        for args in bindings[schema.name]:
+            producers.setdefault((head, get(args)), []).append((uses, args))
+    while todo:
+        for uses, args in producers.get(todo.pop(), ()):
+            use(uses, (args,))
+    for p in generated:
+        facts[p] = {args: None for args in facts.get(p, ()) if (p, args) in needed}
+    for ax, schema in rules.axioms:
+        if schema.name in heads:
+            p, get = ax.head.predicate, heads[schema.name]
+            bindings[schema.name] = [args for args in bindings[schema.name] if (p, get(args)) in needed]
+
+
+def _arguments(schema: ActionSchema, atom: Atom) -> Getter:
+    """The arguments of ``atom`` under a tuple of values of ``schema``'s parameters."""
+    params = [p.name for p in schema.parameters]
+    constants = tuple(t for t in atom.args if not is_variable(t))
+    get = tuple_getter(tuple(params.index(t) if is_variable(t) else len(params) + constants.index(t)
+                             for t in atom.args))
+    return (lambda args: get(args + constants)) if constants else get
+
+
+def _fact_index(facts: dict[str, dict], predicates: frozenset[str]) -> tuple[list[tuple[str, tuple]], dict]:
+    """The reached facts of ``predicates``, sorted (bit ``i`` is the ``i``-th), and per predicate
+    a table from key_getter's key of the arguments to the bit index."""
+    ground = sorted((p, args) for p, table in facts.items() if p in predicates for args in table)
+    index: dict[str, dict] = {}
+    for i, (p, args) in enumerate(ground):
+        index.setdefault(p, {})[args[0] if len(args) == 1 else args] = i
+    return ground, index
 
 
 def _compile(task: Task) -> CompiledTask:
     started = time.perf_counter()
     normal = normalize(task) if task.adl_features else None
     fluents = fluent_predicates(task)
+    derived: frozenset[str] = frozenset()
+    static_derived: frozenset[Atom] = frozenset()
     if normal is None:
         rules = _Rules(list(task.domain.actions.values()), [], [])
         facts, bindings = reachable(task)
         goal = task.problem.goal
     else:
-        rules = _Rules.of(normal)
-        fluents = fluents | frozenset(normal.strata)
-        facts, bindings = reachable(task, rules.all, fluents)
+        # derived predicates over static ones only are static too: evaluated here, once
+        derived = frozenset(normal.strata)
+        static = _static_predicates(normal, fluents)
+        static_derived = _static_derived_atoms(task, normal, static, fluents)
+        rules = _Rules.of(normal, static)
+        fluents = fluents | (derived - static)
+        facts, bindings = reachable(task, rules.all, fluents, static_derived)
         goal = normal.goal
-    fluent_facts = sorted((p, args) for p, table in facts.items() if p in fluents for args in table)
+        _prune_generated(rules, goal, facts, bindings)
+    fluent_facts, fact_index = _fact_index(facts, fluents)
     atoms = tuple(Atom(p, args) for p, args in fluent_facts)
     index = {atom: i for i, atom in enumerate(atoms)}
-    fact_index: dict[str, dict] = {}  # per predicate: key_getter's key of the arguments -> index
-    for i, (p, args) in enumerate(fluent_facts):
-        fact_index.setdefault(p, {})[args[0] if len(args) == 1 else args] = i
-    static_atoms = frozenset(a for a in task.problem.init if a.predicate not in fluents)
+    tracked = fluents | derived
+    static_atoms = frozenset(a for a in task.problem.init if a.predicate not in tracked) | static_derived
     # Without action costs every action costs 1; with them, an action without a cost costs 0.
     default_cost = 0.0 if task.domain.has_action_costs else 1.0
 
@@ -248,8 +357,8 @@ def _compile(task: Task) -> CompiledTask:
     layers: tuple[AxiomLayer, ...] = ()
     derived_mask = 0
     if normal is not None:
-        layers = _axiom_layers(normal, rules.axioms, bindings, fact_index, fluents)
-        derived_mask = _mask(index[a] for a in atoms if a.predicate in normal.strata)
+        layers = _axiom_layers(rules.axioms, bindings, fact_index, fluents)
+        derived_mask = _mask(index[a] for a in atoms if a.predicate in derived)
         if not any(conditional):
             conditional = []
     steps = tuple(steps)
@@ -262,64 +371,90 @@ def _compile(task: Task) -> CompiledTask:
         stats={"grounding_s": time.perf_counter() - started, "operators": len(steps), "atoms": len(atoms)},
         _atom_index=index, _step_index={s: o for o, s in enumerate(steps)},
         conditional=tuple(conditional), axiom_layers=layers, derived_mask=derived_mask,
+        static_derived=static_derived,
     )
     if layers:
         object.__setattr__(compiled, "init", compiled.derive(init))
         compiled.stats["axioms"] = sum(len(layer.rules) for layer in layers)
+    if static_derived:
+        compiled.stats["static_derived"] = len(static_derived)
     return compiled
 
 
-def _axiom_layers(normal: NormalTask, schemas: list[ActionSchema], bindings, fact_index, fluents,
+def _axiom_layers(axioms: list[tuple[NormalAxiom, ActionSchema]], bindings, fact_index, fluents,
                   ) -> tuple[AxiomLayer, ...]:
-    """The ground axioms per stratum, each stratum's rules ordered so that a rule comes after
-    the rules of the predicates its body needs (then one pass suffices, unless they recurse)."""
-    by_stratum: dict[int, list[tuple[int, str, tuple]]] = {}
-    for schema, ax in zip(schemas, normal.axioms):
-        ground = _FactGrounder(schema, fact_index, fluents)
+    """The ground axioms in layers: per strongly connected component of the dependency graph
+    of their head predicates (in an order where a component comes after those it uses), a
+    recursive one alone in its layer, and each run of non-recursive ones in one layer, their
+    rules in that order (then one pass suffices)."""
+    heads = {ax.head.predicate for ax, _ in axioms}
+    ground: dict[str, list[tuple[int, int, int]]] = {p: [] for p in heads}
+    needs: dict[str, set[str]] = {p: set() for p in heads}
+    for ax, schema in axioms:
+        head = ax.head.predicate
+        needs[head].update(a.predicate for a in (*ax.body.positive, *ax.body.negative) if a.predicate in heads)
+        grounder = _FactGrounder(schema, fact_index, fluents)
         for row, args in enumerate(bindings[schema.name]):
             if not row & 255:
                 check()
-            pre, neg, add, _ = ground(args)
+            pre, neg, add, _ = grounder(args)
             if neg and not set(pre).isdisjoint(neg):
                 continue
-            by_stratum.setdefault(ax.stratum, []).append((_mask(pre), ax.head.predicate, (_mask(neg), _mask(add))))
-    needs: dict[str, set[str]] = {}
-    for ax in normal.axioms:
-        needs.setdefault(ax.head.predicate, set()).update(
-            a.predicate for a in ax.body.positive if normal.strata.get(a.predicate) == ax.stratum)
-    layers = []
-    for stratum in sorted(by_stratum):
-        order, recursive = _topological(needs, {p for _, p, _ in by_stratum[stratum]})
-        rank = {p: k for k, p in enumerate(order)}
-        rules = sorted(by_stratum[stratum], key=lambda r: rank[r[1]])
-        layers.append(AxiomLayer(tuple((body, neg, head) for body, _, (neg, head) in rules), recursive))
+            ground[head].append((_mask(pre), _mask(neg), _mask(add)))
+    layers: list[AxiomLayer] = []
+    run: list[tuple[int, int, int]] = []
+    for component, recursive in _components(needs):
+        rules = [r for p in component for r in ground[p]]
+        if recursive and rules:
+            if run:
+                layers.append(AxiomLayer(tuple(run), False))
+                run = []
+            layers.append(AxiomLayer(tuple(rules), True))
+        else:
+            run += rules
+    if run:
+        layers.append(AxiomLayer(tuple(run), False))
     return tuple(layers)
 
 
-def _topological(needs: dict[str, set[str]], predicates: set[str]) -> tuple[list[str], bool]:
-    """``predicates`` ordered so each comes after those it needs; True when some need each other."""
-    order: list[str] = []
-    state: dict[str, int] = {}
-    recursive = False
+def _components(needs: dict[str, set[str]]) -> list[tuple[list[str], bool]]:
+    """The strongly connected components of the graph ``needs`` (Tarjan's algorithm, without
+    recursion), each after the components it needs; True for one with a cycle."""
+    number: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    out: list[tuple[list[str], bool]] = []
 
-    def visit(p: str) -> None:
-        nonlocal recursive
-        mark = state.get(p)
-        if mark == 2:
-            return
-        if mark == 1:
-            recursive = True
-            return
-        state[p] = 1
-        for q in sorted(needs.get(p, ())):
-            if q in predicates:
-                visit(q)
-        state[p] = 2
-        order.append(p)
+    def enter(p: str) -> tuple[str, Iterator[str]]:
+        number[p] = low[p] = len(number)
+        stack.append(p)
+        on_stack.add(p)
+        return p, iter(sorted(needs[p]))
 
-    for p in sorted(predicates):
-        visit(p)
-    return order, recursive
+    for root in sorted(needs):
+        if root in number:
+            continue
+        work = [enter(root)]
+        while work:
+            p, todo = work[-1]
+            for q in todo:
+                if q not in number:
+                    work.append(enter(q))
+                    break
+                if q in on_stack:  # in p's component
+                    low[p] = min(low[p], number[q])
+            else:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[p])
+                if low[p] == number[p]:
+                    k = stack.index(p)
+                    component = stack[k:]
+                    del stack[k:]
+                    on_stack.difference_update(component)
+                    out.append((sorted(component), len(component) > 1 or p in needs[p]))
+    return out
 
 
 def _ground_terms(pairs):

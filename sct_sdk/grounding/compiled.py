@@ -3,15 +3,17 @@
 A STRIPS task is operators and a goal.  ADL adds two things, kept apart so that STRIPS
 search pays nothing for them: per operator, conditional effects (each a condition on the
 state before the step and the atoms it adds and deletes), and derived atoms, bits of the
-state recomputed from the other bits after every step by layered axioms (stratum by
-stratum; a layer whose rules feed each other is iterated to its fixpoint).
+state recomputed from the other bits after every step by layered axioms (one layer per
+recursive component of the derived predicates, iterated to its fixpoint and kept up by
+delete-and-rederive, and one per run of non-recursive ones, evaluated in one pass).
 """
 
 from __future__ import annotations
 
-import heapq
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import NamedTuple
 
 from ..model import Atom, Plan, State, Step
 
@@ -21,9 +23,27 @@ CondEffect = tuple[int, int, int, int]
 GroundAxiom = tuple[int, int, int]
 
 
+class _Recursion(NamedTuple):
+    """The indexes of a recursive layer's rules (each rule as ``(body, negated body, head index)``)."""
+
+    rules: list[tuple[int, int, int]]
+    #: per atom index, the rules whose body holds it; the rules whose negated body holds it
+    uses: dict[int, list[int]]
+    uses_negated: dict[int, list[int]]
+    #: per head index, its rules
+    rules_of: dict[int, list[int]]
+    #: the rules without a head of the layer in their body, by the first of their body atoms
+    #: (a mask of those atoms), and those with an empty body
+    seeds: dict[int, list[int]]
+    seed_mask: int
+    always: list[int]
+
+
 @dataclass(frozen=True)
 class AxiomLayer:
-    """The ground rules of one stratum, in an order where one pass suffices unless ``recursive``."""
+    """Ground rules evaluated together: those of a run of non-recursive derived predicates, in
+    an order where one pass suffices, or those of one recursive component (``recursive``),
+    iterated to their fixpoint."""
 
     rules: tuple[GroundAxiom, ...]
     recursive: bool
@@ -32,132 +52,150 @@ class AxiomLayer:
         """``state`` with this layer's heads made true where a rule body holds (the heads must
         be false in ``state``; the layers below must be evaluated)."""
         if self.recursive:
-            return self._fixpoint(state)
+            g = self._recursion
+            candidates = list(g.always)
+            for i in _bits(state & g.seed_mask):
+                candidates += g.seeds[i]
+            return self._close(state, candidates)
         for body, body_neg, head in self.rules:  # in dependency order: one pass suffices
             if state & body == body and not state & body_neg:
                 state |= head
         return state
 
     @cached_property
-    def _counters(self) -> tuple[list[tuple[int, int, int, int]], dict[int, list[int]], dict[int, list[int]],
-                                 list[int], int]:
-        """For the counting fixpoint: per rule its body atoms from below this layer (a mask),
-        its negated body, how many of its body atoms are this layer's heads, and its head's
-        index; per head index the rules whose body holds it; per atom index the rules it
-        triggers (each rule is listed under one of its atoms from below); the rules with no
-        such atom; and the triggering atoms as a mask."""
-        heads_mask = self._index[4]
-        rules, watch, triggers, always = [], {}, {}, []
-        trigger_mask = 0
-        for r, (body, body_neg, head) in enumerate(self.rules):
-            inner = body & heads_mask
-            count = 0
-            while inner:
-                low = inner & -inner
-                watch.setdefault(low.bit_length() - 1, []).append(r)
-                count += 1
-                inner ^= low
-            fixed = body & ~heads_mask
-            rules.append((fixed, body_neg, count, head.bit_length() - 1))
-            if fixed:
-                low = fixed & -fixed
-                triggers.setdefault(low.bit_length() - 1, []).append(r)
-                trigger_mask |= low
-            else:
-                always.append(r)
-        return rules, watch, triggers, always, trigger_mask
-
-    def _fixpoint(self, state: int) -> int:
-        """The least fixpoint of a recursive layer by counting, as in semi-naive evaluation:
-        a rule fires when the last of its body atoms of this layer turns true.  Only the rules
-        one of whose atoms from below holds are looked at."""
-        rules, watch, triggers, always, trigger_mask = self._counters
-        candidates = list(always)
-        m = state & trigger_mask
-        while m:
-            low = m & -m
-            candidates += triggers[low.bit_length() - 1]
-            m ^= low
-        missing: dict[int, int] = {}
-        queue: list[int] = []
-        for r in candidates:
-            fixed, body_neg, count, head = rules[r]
-            if state & fixed == fixed and not state & body_neg:
-                missing[r] = count
-                if not count and not state >> head & 1:
-                    state |= 1 << head
-                    queue.append(head)
-        while queue:
-            for r in watch.get(queue.pop(), ()):
-                left = missing.get(r, 0)
-                if left > 0:
-                    missing[r] = left - 1
-                    if left == 1:
-                        head = rules[r][3]
-                        if not state >> head & 1:
-                            state |= 1 << head
-                            queue.append(head)
-        return state
+    def _masks(self) -> tuple[int, int]:
+        """The atoms the rules mention and their heads, as masks."""
+        mentioned = heads = 0
+        for body, body_neg, head in self.rules:
+            mentioned |= body | body_neg
+            heads |= head
+        return mentioned, heads
 
     @cached_property
-    def _index(self) -> tuple[list[int], list[list[tuple[int, int]]], dict[int, list[int]], int, int]:
-        """Heads in rule order, the (body, negated body) pairs of each head, per atom index
-        the heads whose rules mention it, the atoms mentioned, and the heads, as a mask."""
+    def _recursion(self) -> _Recursion:
+        """The indexes of a recursive layer."""
+        heads_mask = self._masks[1]
+        rules, uses, uses_negated, rules_of, seeds, always = [], {}, {}, {}, {}, []
+        seed_mask = 0
+        for r, (body, body_neg, head) in enumerate(self.rules):
+            h = head.bit_length() - 1
+            rules.append((body, body_neg, h))
+            rules_of.setdefault(h, []).append(r)
+            for i in _bits(body):
+                uses.setdefault(i, []).append(r)
+            for i in _bits(body_neg):
+                uses_negated.setdefault(i, []).append(r)
+            if not body & heads_mask:
+                if body:
+                    low = body & -body
+                    seeds.setdefault(low.bit_length() - 1, []).append(r)
+                    seed_mask |= low
+                else:
+                    always.append(r)
+        return _Recursion(rules, uses, uses_negated, rules_of, seeds, seed_mask, always)
+
+    def _close(self, state: int, candidates: Iterable[int]) -> int:
+        """The least fixpoint of this layer above ``state``, where only the ``candidates``
+        rules may have a body that holds and a head that does not: fire those, then the rules
+        using each new head (semi-naive evaluation)."""
+        g = self._recursion
+        rules, uses = g.rules, g.uses
+        queue: list[int] = []
+        while True:
+            for r in candidates:
+                body, body_neg, head = rules[r]
+                if state & body == body and not state & body_neg and not state >> head & 1:
+                    state |= 1 << head
+                    queue.append(head)
+            if not queue:
+                return state
+            candidates = uses.get(queue.pop(), ())
+
+    def _update_recursive(self, state: int, changed: int) -> int:
+        """This recursive layer's heads brought up to date incrementally: when an atom its
+        rules use turned false (or one they negate turned true), the heads derived through it
+        are deleted, then rederived where another rule holds (DRed); then the rules that an
+        atom's change may have made hold fire, to the fixpoint."""
+        g = self._recursion
+        rules, uses, uses_negated = g.rules, g.uses, g.uses_negated
+        good: list[int] = []
+        bad: list[int] = []
+        m = changed
+        while m:
+            low = m & -m
+            m ^= low
+            i = low.bit_length() - 1
+            if state & low:  # gained
+                good += uses.get(i, ())
+                bad += uses_negated.get(i, ())
+            else:
+                bad += uses.get(i, ())
+                good += uses_negated.get(i, ())
+        if bad:
+            old = state ^ changed  # the state before the step (this layer's heads are still as then)
+            doomed = 0
+            while bad:  # a head is doomed when a rule that held before the step uses a lost or doomed atom
+                body, body_neg, head = rules[bad.pop()]
+                if old >> head & 1 and not doomed >> head & 1 and old & body == body and not old & body_neg:
+                    doomed |= 1 << head
+                    bad += uses.get(head, ())
+            state &= ~doomed
+            for h in _bits(doomed):
+                good += g.rules_of[h]
+        return self._close(state, good)
+
+    @cached_property
+    def _index(self) -> tuple[list[int], list[list[tuple[int, int]]], dict[int, int], list[int]]:
+        """For a non-recursive layer: its heads in rule order (a head's rank is its place), the
+        (body, negated body) pairs of each head, per atom index the ranks of the heads whose
+        rules mention it (a mask), and the same per head."""
         heads: list[int] = []
         rank: dict[int, int] = {}
         bodies: list[list[tuple[int, int]]] = []
-        watch: dict[int, list[int]] = {}
-        mentioned = heads_mask = 0
+        watch: dict[int, int] = {}
         for body, body_neg, head in self.rules:
             if head not in rank:
                 rank[head] = len(heads)
                 heads.append(head)
                 bodies.append([])
-                heads_mask |= head
             k = rank[head]
             bodies[k].append((body, body_neg))
-            m = body | body_neg
-            mentioned |= m
-            while m:
-                low = m & -m
-                bucket = watch.setdefault(low.bit_length() - 1, [])
-                if not bucket or bucket[-1] != k:
-                    bucket.append(k)
-                m ^= low
-        return heads, bodies, watch, mentioned, heads_mask
+            for i in _bits(body | body_neg):
+                watch[i] = watch.get(i, 0) | 1 << k
+        return heads, bodies, watch, [watch.get(head.bit_length() - 1, 0) for head in heads]
 
     def update(self, state: int, changed: int) -> tuple[int, int]:
         """Bring this layer's heads up to date after the atoms in ``changed`` changed (below
         this layer or basic), re-evaluating only the heads whose rules mention a changed atom.
         Returns the state and ``changed`` with this layer's changed heads added."""
-        heads, bodies, watch, mentioned, heads_mask = self._index
+        mentioned, heads_mask = self._masks
         touched = changed & mentioned
         if not touched:
             return state, changed
-        if self.recursive:  # a fixpoint from scratch for this layer
-            after = self.evaluate(state & ~heads_mask)
+        if self.recursive:
+            after = self._update_recursive(state, touched)
             return after, changed | ((after ^ state) & heads_mask)
-        pending: set[int] = set()
+        heads, bodies, watch, users = self._index
+        pending = 0  # the ranks of the heads to re-evaluate, in rank order (the heads used come first)
         while touched:
             low = touched & -touched
-            pending.update(watch.get(low.bit_length() - 1, ()))
+            pending |= watch[low.bit_length() - 1]
             touched ^= low
-        queue = sorted(pending)
-        while queue:
-            k = heapq.heappop(queue)
+        while pending:
+            low = pending & -pending
+            pending ^= low
+            k = low.bit_length() - 1
             head = heads[k]
-            now = False
             for body, body_neg in bodies[k]:
                 if state & body == body and not state & body_neg:
                     now = True
                     break
+            else:
+                now = False
             if now != bool(state & head):
                 state ^= head
                 changed |= head
-                for j in watch.get(head.bit_length() - 1, ()):  # later heads of this layer that use it
-                    if j not in pending:
-                        pending.add(j)
-                        heapq.heappush(queue, j)
+                pending |= users[k]  # later heads of this layer that use it
         return state, changed
 
 
@@ -166,7 +204,8 @@ class CompiledTask:
     """A grounded task over integer bitsets.
 
     Bit ``i`` of a state stands for ``atoms[i]``; static atoms (of predicates no action
-    changes) are folded away and kept in ``static_atoms``.  Operator ``o`` is applicable in
+    changes, and of derived predicates over those only) are folded away and kept in
+    ``static_atoms``.  Operator ``o`` is applicable in
     ``s`` when ``s & pre[o] == pre[o]`` and ``s & neg[o] == 0``; its successor is
     ``(s & ~delete[o]) | add[o]`` (delete-then-add, as PDDL orders effects).
 
@@ -201,6 +240,9 @@ class CompiledTask:
     axiom_layers: tuple[AxiomLayer, ...] = ()
     #: the bits of derived atoms (recomputed, never set by an operator).
     derived_mask: int = 0
+    #: the true derived atoms of the static derived predicates (those over static predicates
+    #: only): evaluated once by the grounder, no bits, also in ``static_atoms``
+    static_derived: frozenset[Atom] = frozenset()
     _atom_index: dict = field(default_factory=dict, repr=False)
     _step_index: dict = field(default_factory=dict, repr=False)
 
@@ -303,7 +345,8 @@ class CompiledTask:
             goal_neg=self.goal_neg & keep, goal_reachable=self.goal_reachable, pre=tuple(pre), neg=tuple(neg),
             add=tuple(add), delete=tuple(delete), cost=tuple(cost), steps=tuple(steps), pre_atoms=tuple(pre_atoms),
             add_atoms=tuple(add_atoms), required_by=tuple(map(tuple, required_by)), unit_cost=self.unit_cost,
-            stats=self.stats, _atom_index=self._atom_index, _step_index=self._step_index)
+            stats=self.stats, static_derived=self.static_derived, _atom_index=self._atom_index,
+            _step_index=self._step_index)
         object.__setattr__(view, "relaxed_origin", tuple(origin))
         return view
 
@@ -332,11 +375,16 @@ class CompiledTask:
     def to_state(self, state: int) -> State:
         """The full state as atoms: the true fluents plus the static atoms (derived atoms are
         left out: they follow from the others)."""
-        return self.fluents(state & ~self.derived_mask) | self.static_atoms
+        return self.fluents(state & ~self.derived_mask) | self._static_basic
+
+    @cached_property
+    def _static_basic(self) -> frozenset[Atom]:
+        return self.static_atoms - self.static_derived
 
     def derived_atoms(self, state: int) -> frozenset[Atom]:
-        """The derived atoms true in ``state``, the domain's and the grounder's own."""
-        return self.fluents(state & self.derived_mask)
+        """The derived atoms true in ``state``, the domain's and the grounder's own (the static
+        ones included)."""
+        return self.fluents(state & self.derived_mask) | self.static_derived
 
     def from_atoms(self, atoms) -> int:
         """The bitset of the fluent atoms in ``atoms`` (static and unknown atoms are ignored),

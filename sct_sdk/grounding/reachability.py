@@ -16,7 +16,7 @@ concatenation.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from itertools import product
 from operator import itemgetter
@@ -176,7 +176,7 @@ class _SchemaGrounder:
     """The triggers and binding checks of one action schema."""
 
     def __init__(self, schema: ActionSchema, objects_of, universe: frozenset[str], static_init: set[Fact],
-                 static_preds: frozenset[str], index: _FactIndex):
+                 fluents: frozenset[str], index: _FactIndex):
         self.schema = schema
         params = tuple(p.name for p in schema.parameters)
         self.param_names = params
@@ -200,7 +200,7 @@ class _SchemaGrounder:
         self.equal = tuple((slot[x], slot[y]) for x, y in pre.equal)
         self.not_equal = tuple((slot[x], slot[y]) for x, y in pre.not_equal)
         self.static_negative = tuple((a.predicate, tuple_getter(tuple(slot[t] for t in a.args)))
-                                     for a in pre.negative if a.predicate in static_preds)
+                                     for a in pre.negative if a.predicate not in fluents)
         self.static_init = static_init
         self.adds = tuple((a.predicate, tuple_getter(tuple(slot[t] for t in a.args))) for a in schema.add)
 
@@ -249,24 +249,25 @@ def _objects_by_type(task: Task):
 
 
 def reachable(task: Task, schemas: Sequence[ActionSchema] | None = None, fluents: frozenset[str] | None = None,
+              static_facts: Iterable[Atom] = (),
               ) -> tuple[dict[str, dict[tuple, None]], dict[str, list[tuple[str, ...]]]]:
     """Relaxed-reachable facts (per predicate, their argument tuples) and, per schema, its
     reachable parameter tuples.
 
     ``schemas`` default to the domain's actions; a grounder of ADL passes STRIPS-shaped rules
     instead (conditional effects and axioms as schemas of their own, see ``compile``), and
-    ``fluents``, the predicates those rules can make true (the others are static).
+    ``fluents``, the predicates those rules can make true (the others are static), and
+    ``static_facts``, static atoms beyond the initial state's (the true static derived atoms).
     """
     schemas = list(task.domain.actions.values()) if schemas is None else schemas
     fluents = fluent_predicates(task) if fluents is None else fluents
-    static_preds = frozenset(task.domain.predicates) - fluents
-    init = [(a.predicate, a.args) for a in task.problem.init]
+    init = sorted((a.predicate, a.args) for a in (*task.problem.init, *static_facts))  # sorted: the same order every run
     static_init = {(p, *args) for p, args in init if p not in fluents}
     objects_of = _objects_by_type(task)
     universe = frozenset(task.objects) | {t for _, args in init for t in args} | {
         t for s in schemas for a in s.add for t in a.args if not is_variable(t)}
     index = _FactIndex()
-    grounders = [_SchemaGrounder(s, objects_of, universe, static_init, static_preds, index) for s in schemas]
+    grounders = [_SchemaGrounder(s, objects_of, universe, static_init, fluents, index) for s in schemas]
     seen: dict[str, dict[tuple, None]] = {}
     queue: list[tuple[str, tuple]] = []
     found: dict[str, dict[tuple[str, ...], None]] = {g.schema.name: {} for g in grounders}
