@@ -7,8 +7,6 @@ semantics by breadth-first search over the compiled task.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 from sct_sdk.errors import SctError
@@ -35,8 +33,6 @@ from sct_sdk.model import (
 )
 
 from .adl_tasks import HOME_GOAL, A, P, bfs, briefcase_task
-
-REPO = Path(__file__).resolve().parents[1]
 
 
 def briefcase(goal: Condition) -> Task:
@@ -224,34 +220,3 @@ def test_incremental_derivation_on_corpus_axioms(name, adl_corpus):
     assert sum(random_walk_agrees_with_full_derivation(c, seed, 25) for seed in range(3)) > 0
 
 
-def naive_derive(c: CompiledTask, state: int) -> int:
-    """Derived atoms by the textbook fixpoint: every rule of a stratum until nothing changes."""
-    state &= ~c.derived_mask
-    for layer in c.axiom_layers:
-        while True:
-            before = state
-            for body, body_neg, head in layer.rules:
-                if state & body == body and not state & body_neg:
-                    state |= head
-            if state == before:
-                break
-    return state
-
-
-@pytest.mark.parametrize("problem", ["blocks-axioms/p03.pddl", "power/p03.pddl", "signals/p02.pddl"])
-def test_semi_naive_fixpoint_equals_the_textbook_fixpoint(problem):
-    import random
-
-    from sct_sdk import Sct
-
-    root = REPO / "corpus/adl-derived"
-    c = compile_task(Sct().load_task(root / problem.split("/")[0] / "domain.pddl", root / problem))
-    assert any(layer.recursive for layer in c.axiom_layers) or problem.startswith("signals")
-    successors, rng = SuccessorGenerator(c), random.Random(7)
-    state = c.init
-    for _ in range(60):
-        assert c.derive(state) == naive_derive(c, state) == state
-        ops = successors.applicable(state)
-        if not ops:
-            break
-        state = c.apply(rng.choice(ops), state)

@@ -38,7 +38,7 @@ from sct_sdk.model import (
 
 from .adl_tasks import A, P, bfs
 from .test_conformance_val import VALIDATE, ipc_steps
-from .test_grounding_adl import naive_derive, random_walk_agrees_with_full_derivation
+from .test_grounding_adl import random_walk_agrees_with_full_derivation
 from .test_validator_adl import val_verdicts
 
 CORPUS = Path(__file__).resolve().parents[1] / "corpus" / "adl-derived"
@@ -192,6 +192,20 @@ def test_a_recursive_layer_is_updated_only_when_an_atom_it_uses_changed(sct, mon
 
 def _heads(c: CompiledTask, layer: AxiomLayer) -> set[str]:
     return {c.atoms[head.bit_length() - 1].predicate for _, _, head in layer.rules}
+
+
+def naive_derive(c: CompiledTask, state: int) -> int:
+    """Derived atoms by the textbook fixpoint: every rule of a stratum until nothing changes."""
+    state &= ~c.derived_mask
+    for layer in c.axiom_layers:
+        while True:
+            before = state
+            for body, body_neg, head in layer.rules:
+                if state & body == body and not state & body_neg:
+                    state |= head
+            if state == before:
+                break
+    return state
 
 
 @pytest.mark.parametrize("problem", sorted(ENTRIES))
