@@ -79,3 +79,28 @@ def test_gbfs_plans_at_scale_are_valid_and_traced(sct, n_blocks):
     # the plan is action-eliminated: no single step can be dropped (with what then fails)
     compiled = compile_task(task)
     assert eliminate_actions(compiled, ops_of(compiled, result.plan)) == ops_of(compiled, result.plan)
+
+
+def test_a_detour_the_lookahead_led_into_is_replaced_by_a_search_without_it(sct):
+    """ged d-10-4: the lookahead's plan is 460 steps where hFF(init) is 53; the search without
+    lookahead (within as many stored states) finds 72 steps, Fast Downward's length, and wins."""
+    from sct_search.lazy_gbfs import lazy_gbfs
+    from sct_search.limits import Limits
+    from sct_search.planners import DETOUR_FACTOR, LamaSearch
+
+    from sct_sdk.grounding import SuccessorGenerator
+
+    task = sct.load_task(CORPUS / "ged-sat14-strips/domain.pddl", CORPUS / "ged-sat14-strips/d-10-4.pddl")
+    compiled = compile_task(task)
+    search = LamaSearch(compiled, SuccessorGenerator(compiled), {})
+    alone = lazy_gbfs(compiled, search.successors, search.relaxed, Limits(60, None, len(compiled.atoms)), None,
+                      search.landmarks, lookahead=True)
+    detour = search.plan(alone)
+    assert len(detour) > DETOUR_FACTOR * alone.space.h[0]
+    result = sct.solve(task, "gbfs", timeout_s=60)
+    assert result.solved and ref.simulate(task, result.plan) is not None
+    assert len(result.plan) == 72 < len(detour)
+    assert result.expanded > alone.expanded  # both searches are counted
+    # a plan within the factor gets no second search: 50 blocks keeps its lookahead plan
+    blocks = random_task(sct, 50, 1)
+    assert sct.solve(blocks, "gbfs", timeout_s=60).expanded == 1033

@@ -7,6 +7,7 @@ nodes are bounded on top, from the same memory limit.
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass
 
@@ -43,6 +44,12 @@ class Limits:
         self.memory_limit_mb = memory_limit_mb if memory_limit_mb is not None else budget.memory_limit_mb
         self.per_node = NODE_OVERHEAD_BYTES + n_atoms // 8
         self.max_nodes = None if self.memory_limit_mb is None else self.memory_limit_mb * 1024 * 1024 // self.per_node
+
+    def capped(self, max_nodes: int) -> Limits:
+        """These limits with at most ``max_nodes`` stored search nodes (a bounded extra search)."""
+        capped = copy.copy(self)
+        capped.max_nodes = max_nodes if self.max_nodes is None else min(self.max_nodes, max_nodes)
+        return capped
 
     def exceeded(self, stored_nodes: int) -> LimitReached | None:
         """Which limit the search is past, if any."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import random
 import time
+from dataclasses import replace
 
 from sct_sdk.budget import Budget, LimitExceeded, rss_mb
 from sct_sdk.budget import current as current_budget
@@ -24,6 +25,10 @@ from .trace import build_trace
 
 #: extra randomised runs allowed per further plan asked for with ``n_plans``.
 ATTEMPTS_PER_PLAN = 4
+#: a lookahead plan longer than this many times hFF of the initial state is a detour the
+#: relaxed plans led into (ged: 1,659 steps where 74 do): a search without lookahead, storing
+#: at most as many states, is tried too, and the shorter plan kept
+DETOUR_FACTOR = 2
 
 
 def _shuffled_rank(n_operators: int, seed: int, attempt: int) -> list[int]:
@@ -41,7 +46,9 @@ def _plan_of(task: CompiledTask, ops: list[int]) -> tuple[Plan, float]:
 
 class LamaSearch:
     """Lazy GBFS with hFF, the landmark count and relaxed-plan lookahead; landmarks are found
-    once per task, and each plan found is shortened by greedy action elimination."""
+    once per task, and each plan found is shortened by greedy action elimination.  A plan more
+    than ``DETOUR_FACTOR`` times hFF(init) long gets a second search without lookahead, within
+    the stored states of the first; the shorter plan is kept."""
 
     def __init__(self, task: CompiledTask, successors: SuccessorGenerator, stats: dict):
         self.task, self.successors = task, successors
@@ -58,11 +65,26 @@ class LamaSearch:
     def run(self, limits: Limits, rank: list[int] | None = None) -> Outcome:
         """Search; the reordered runs for ``n_plans`` (a ``rank``) go without lookahead, which
         would follow the same relaxed plans whatever the order."""
-        return lazy_gbfs(self.task, self.successors, self.relaxed, limits, rank, self.landmarks,
-                         lookahead=rank is None)
+        if rank is not None:
+            return lazy_gbfs(self.task, self.successors, self.relaxed, limits, rank, self.landmarks)
+        first = lazy_gbfs(self.task, self.successors, self.relaxed, limits, None, self.landmarks, lookahead=True)
+        if first.goal is None:
+            return first
+        first.plan = self.plan(first)
+        initial_h = first.space.h[0]  # None: the initial state is a goal
+        if initial_h is None or len(first.plan) <= DETOUR_FACTOR * initial_h:
+            return first
+        second = lazy_gbfs(self.task, self.successors, self.relaxed, limits.capped(len(first.space.bits)),
+                           None, self.landmarks)
+        if second.goal is not None:
+            second.plan = self.plan(second)
+        chosen = first if second.goal is None or len(first.plan) <= len(second.plan) else second
+        return replace(chosen, expanded=first.expanded + second.expanded, generated=first.generated + second.generated)
 
     def plan(self, outcome: Outcome) -> list[int]:
         """The operators of the plan ``outcome`` found, after action elimination."""
+        if outcome.plan is not None:
+            return outcome.plan
         space = outcome.space
         return eliminate_actions(self.task, space.operators(space.path(outcome.goal)))
 

@@ -51,3 +51,5 @@ class Outcome:
     generated: int
     #: set when a limit stopped the search before it finished
     stopped: LimitReached | None = None
+    #: the plan's operators, where the planner already shortened it (else made from the path)
+    plan: list[int] | None = None
