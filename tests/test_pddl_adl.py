@@ -35,6 +35,7 @@ from sct_sdk.model import (
     Parameter,
     Task,
 )
+from tests.test_pddl_corpus import assert_round_trip
 from tests.test_pddl_fuzz import EDITS, mutate
 
 
@@ -76,11 +77,7 @@ def test_all_30_adl_corpus_problems_parse_and_pass_the_tarski_check(adl_tasks):
 
 
 def test_write_then_parse_gives_the_same_adl_task(adl_tasks):
-    for path, task in adl_tasks.items():
-        domain = parse_domain(write_domain(task.domain), "written-domain.pddl", check_with_tarski=False)
-        assert domain == task.domain, path
-        problem = parse_problem(write_problem(task.problem, domain), domain, "written-problem.pddl", check_with_tarski=False)
-        assert problem == task.problem, path
+    assert_round_trip(adl_tasks)
 
 
 def test_corpus_structures(adl_tasks):

@@ -31,12 +31,17 @@ def test_all_114_corpus_problems_parse(corpus_tasks):
     assert all(t.problem.goal for t in corpus_tasks.values())
 
 
-def test_write_then_parse_gives_the_same_task(corpus_tasks):
-    for path, task in corpus_tasks.items():
+def assert_round_trip(tasks: dict[str, Task]) -> None:
+    """Writing each task's domain and problem and reading them back gives the same model."""
+    for path, task in tasks.items():
         domain = parse_domain(write_domain(task.domain), "written-domain.pddl", check_with_tarski=False)
         assert domain == task.domain, path
         problem = parse_problem(write_problem(task.problem, domain), domain, "written-problem.pddl", check_with_tarski=False)
         assert problem == task.problem, path
+
+
+def test_write_then_parse_gives_the_same_task(corpus_tasks):
+    assert_round_trip(corpus_tasks)
 
 
 def test_constant_action_costs_and_metric_are_kept(corpus_tasks):

@@ -76,9 +76,10 @@ def sample_states(compiled, rng: random.Random, walks: int = 12, length: int = 2
             state = compiled.apply(rng.choice(ops), state)
             states.append(state)
     n = len(compiled.atoms)
-    states += [rng.getrandbits(n) if n else 0 for _ in range(walks)]
-    states += [compiled.init & rng.getrandbits(n) if n else 0 for _ in range(walks)]
-    return states
+    arbitrary = [rng.getrandbits(n) if n else 0 for _ in range(walks)]
+    arbitrary += [compiled.init & rng.getrandbits(n) if n else 0 for _ in range(walks)]
+    # an ADL state's derived atoms follow from the others
+    return states + ([compiled.derive(s) for s in arbitrary] if compiled.axiom_layers else arbitrary)
 
 
 def assert_same_ff(compiled, native: RelaxedExploration, python: RelaxedExploration, rng) -> int:
@@ -88,7 +89,8 @@ def assert_same_ff(compiled, native: RelaxedExploration, python: RelaxedExplorat
         assert h == expected and type(h) is type(expected)
         assert native.preferred == python.preferred, f"helpful actions differ in state {state:#x}"
         assert native.relaxed_plan == python.relaxed_plan, f"relaxed plans differ in state {state:#x}"
-        assert len(native.relaxed_plan) == (h if h != INFINITY else 0)
+        if compiled.is_strips:  # on ADL, hFF counts real operators, not the view's parts and axioms
+            assert len(native.relaxed_plan) == (h if h != INFINITY else 0)
         finite += h not in (0, INFINITY)
     return finite
 
@@ -117,6 +119,11 @@ def test_native_ff_matches_python_on_random_blocks(sct, monkeypatch, n, seed):
                                      ("gripper/domain.pddl", "gripper/prob03.pddl")])
 def test_search_is_identical_with_and_without_the_extension(sct, monkeypatch, problem):
     task = _blocks_task(sct, 16, 3) if problem is None else sct.load_task(CORPUS / problem[0], CORPUS / problem[1])
+    assert_same_search(sct, monkeypatch, task)
+
+
+def assert_same_search(sct: Sct, monkeypatch, task: Task) -> None:
+    """gbfs finds the same plan, with the same counts, with the C extension and without it."""
     monkeypatch.delenv("SCT_PURE_PYTHON", raising=False)
     native = sct.solve(task, "gbfs")
     monkeypatch.setenv("SCT_PURE_PYTHON", "1")
@@ -218,11 +225,8 @@ def test_native_successors_match_python_on_random_blocks(sct, monkeypatch, n, se
 @needs_native
 @pytest.mark.parametrize("domain, problem", [("psr-small/p01-domain.pddl", "psr-small/p01-s2-n1-l2-f50.pddl"),
                                              ("openstacks-opt08-adl/domain.pddl", "openstacks-opt08-adl/p01.pddl")])
-def test_native_successors_match_python_on_adl_tasks(sct, monkeypatch, domain, problem):
-    adl = CORPUS.parent / "ipc-adl"
-    if not (adl / problem).exists():
-        pytest.skip("the ADL corpus (shared/corpus/ipc-adl) is not here")
-    compiled = compile_task(sct.load_task(adl / domain, adl / problem))
+def test_native_successors_match_python_on_adl_tasks(sct, monkeypatch, adl_corpus, domain, problem):
+    compiled = compile_task(sct.load_task(adl_corpus / domain, adl_corpus / problem))
     relaxed, native = _native_successors(compiled, monkeypatch)
     assert_same_successors(compiled, relaxed, native, random.Random(problem))
 

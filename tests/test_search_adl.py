@@ -10,7 +10,6 @@ Problems of the ADL corpus (``shared/corpus/ipc-adl``) are solved too.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import random
 from collections import deque
@@ -43,10 +42,7 @@ from sct_sdk.model import (
 )
 
 from .adl_tasks import HOME_GOAL, A, P, briefcase_task
-
-_BUILT = importlib.util.find_spec("sct_search._relaxed") is not None
-needs_native = pytest.mark.skipif(not _BUILT, reason="the C extension is not built")
-
+from .test_relaxed_native import assert_same_ff, assert_same_search, both, needs_native
 
 
 def preds(**arities: tuple[tuple[str, str], ...]) -> dict[str, PredicateDef]:
@@ -394,11 +390,7 @@ def test_action_elimination_simulates_conditional_effects():
 @pytest.mark.parametrize("name", TASKS)
 def test_native_matches_python_on_adl_tasks(monkeypatch, name):
     compiled = compile_task(TASKS[name][0]())
-    monkeypatch.delenv("SCT_PURE_PYTHON", raising=False)
-    native = RelaxedExploration(compiled)
-    monkeypatch.setenv("SCT_PURE_PYTHON", "1")
-    python = RelaxedExploration(compiled)
-    assert native.native is not None and python.native is None
+    native, python = both(compiled, monkeypatch)
     rng = random.Random(name)
     states = state_space(compiled)[0]
     states += [compiled.derive(rng.getrandbits(len(compiled.atoms))) for _ in range(30)]
@@ -411,13 +403,7 @@ def test_native_matches_python_on_adl_tasks(monkeypatch, name):
 @needs_native
 @pytest.mark.parametrize("name", ["briefcase3", "guards", "bridges-negated-goal"])
 def test_search_is_identical_with_and_without_the_extension_on_adl(sct, monkeypatch, name):
-    task = TASKS[name][0]()
-    monkeypatch.delenv("SCT_PURE_PYTHON", raising=False)
-    native = sct.solve(task, "gbfs")
-    monkeypatch.setenv("SCT_PURE_PYTHON", "1")
-    python = sct.solve(task, "gbfs")
-    assert native.solved and native.plan == python.plan
-    assert (native.expanded, native.generated) == (python.expanded, python.generated)
+    assert_same_search(sct, monkeypatch, TASKS[name][0]())
 
 
 # --- LM-cut explores past the goal ---------------------------------------------------------------
@@ -496,25 +482,6 @@ def test_native_matches_python_on_adl_corpus_problems(sct, monkeypatch, adl_refe
     root, reference = adl_reference
     entry = reference[problem]
     compiled = compile_task(sct.load_task(root / entry["domain"], root / entry["problem"]))
-    monkeypatch.delenv("SCT_PURE_PYTHON", raising=False)
-    native = RelaxedExploration(compiled)
-    monkeypatch.setenv("SCT_PURE_PYTHON", "1")
-    python = RelaxedExploration(compiled)
-    successors, rng = SuccessorGenerator(compiled), random.Random(problem)
-    states = []
-    for _ in range(6):
-        state = compiled.init
-        for _ in range(8):
-            ops = successors.applicable(state)
-            if not ops:
-                break
-            state = compiled.apply(rng.choice(ops), state)
-            states.append(state)
-    finite = 0
-    for state in [compiled.init, *states]:
-        h = native.ff(state)
-        assert h == python.ff(state)
-        assert native.preferred == python.preferred and native.relaxed_plan == python.relaxed_plan
-        finite += h not in (0, INFINITY)
-    assert finite
+    native, python = both(compiled, monkeypatch)
+    assert assert_same_ff(compiled, native, python, random.Random(problem)) > 0
     assert find_landmarks(compiled, native) == find_landmarks(compiled, python)
